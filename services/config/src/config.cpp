@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -367,6 +368,26 @@ double TorqueProfile::At(double time_s) const {
   const auto& b = *it;
   const auto& a = *(it - 1);
   return a.second + (time_s - a.first) / (b.first - a.first) * (b.second - a.second);
+}
+
+double TorqueProfile::ConstantUntil(double time_s) const {
+  constexpr double kForever = std::numeric_limits<double>::infinity();
+  // First point after time_s; the value is constant up to the end of the run of points that
+  // all carry the value At(time_s) (an interpolation between equal values is exact).
+  auto it = std::upper_bound(points.begin(), points.end(), time_s,
+                             [](double t, const auto& p) { return t < p.first; });
+  if (it == points.end()) return kForever;
+  if (it != points.begin() && (it - 1)->second != it->second) return time_s;
+  for (auto next = it + 1; next != points.end(); it = next++) {
+    if (next->second != it->second) return it->first;
+  }
+  return kForever;
+}
+
+double Scenario::TorqueConstantUntil(double time_s) const {
+  double until = std::numeric_limits<double>::infinity();
+  for (const auto& p : torque) until = std::min(until, p.ConstantUntil(time_s));
+  return until;
 }
 
 vehicle::AxleTorques Scenario::TorqueAt(double time_s) const {

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <string>
 
 #include "railtwin/config/config.h"
@@ -10,6 +11,29 @@ namespace rv = railtwin::vehicle;
 namespace {
 std::string Src(const std::string& rel) { return std::string(RAILTWIN_SOURCE_DIR) + "/" + rel; }
 }  // namespace
+
+TEST(Config, TorqueProfileIsConstantUpToTheNextChangeOfValue) {
+  const rcfg::TorqueProfile p{{1}, {{1.0, 5.0}, {3.0, 5.0}, {4.0, 7.0}, {6.0, 7.0}, {8.0, 0.0}}};
+  constexpr double kForever = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(p.ConstantUntil(0.0), 3.0);  // before the first point: its value, held to 3 s
+  EXPECT_EQ(p.ConstantUntil(1.0), 3.0);
+  EXPECT_EQ(p.ConstantUntil(3.0), 3.0);  // the ramp 5 -> 7 starts here
+  EXPECT_EQ(p.ConstantUntil(3.5), 3.5);
+  EXPECT_EQ(p.ConstantUntil(4.0), 6.0);
+  EXPECT_EQ(p.ConstantUntil(8.0), kForever);
+  EXPECT_EQ(p.ConstantUntil(100.0), kForever);
+  EXPECT_EQ(rcfg::TorqueProfile{}.ConstantUntil(1.0), kForever);
+  // Wherever it says constant, the value is bit for bit the one at the start.
+  for (double t = 0.0; t < 10.0; t += 0.01) {
+    const double until = std::min(p.ConstantUntil(t), 12.0);
+    for (double u = t; u <= until; u += 0.001) {
+      ASSERT_EQ(p.At(u), p.At(t)) << t << " " << u;
+    }
+    if (until < 12.0) {
+      EXPECT_NE(p.At(until + 1e-6), p.At(t)) << t;  // and not any later
+    }
+  }
+}
 
 // The data file and the preset describe the same vehicle.
 TEST(Config, Re460YamlEqualsPreset) {
@@ -81,6 +105,8 @@ torque:
   EXPECT_DOUBLE_EQ(t[1], 550.0);
   EXPECT_DOUBLE_EQ(t[2], 0.0);
   EXPECT_DOUBLE_EQ(s.TorqueAt(20.0)[0], 1000.0);
+  EXPECT_EQ(s.TorqueConstantUntil(5.0), 5.0);  // inside the ramp of the first profile
+  EXPECT_EQ(s.TorqueConstantUntil(10.0), std::numeric_limits<double>::infinity());
   EXPECT_EQ(s.rail.ZoneIndex(0.0, 0.0), 0);
   EXPECT_EQ(s.rail.ZoneIndex(0.0, 121.0), 1);
   EXPECT_EQ(s.rail.ZoneIndex(15.0, 121.0), 2);

@@ -248,6 +248,13 @@ class TractionService {
     }
     std::map<std::pair<std::int64_t, std::uint16_t>, msg::AxleState> pending;
     std::map<std::int64_t, msg::TractionDemand> pending_demand;  // tagged with a step
+    std::int64_t demand_through = -1;  // last step covered by the demands applied (hold_steps)
+    auto apply_demand = [&](const msg::TractionDemand& d) {
+      latest_.Add(d);
+      if (d.step_index() >= 0) {
+        demand_through = std::max(demand_through, d.step_index() + std::int64_t{d.hold_steps()});
+      }
+    };
     const auto& gear = cfg_.controller.adhesion.gear;
     while (true) {
       rt::LockstepStep step;
@@ -257,7 +264,7 @@ class TractionService {
         }
         for (auto& d : demand_sub_.TakeAll()) {
           if (d.step_index() < k) {
-            latest_.Add(d);  // untagged, or tagged for a step already computed: from now on
+            apply_demand(d);  // untagged, or tagged for a step already computed: from now on
           } else {
             pending_demand[d.step_index()] = std::move(d);
           }
@@ -265,7 +272,7 @@ class TractionService {
         for (std::size_t i = 1; i <= axles_; ++i) {
           if (pending.count({k, static_cast<std::uint16_t>(i)}) == 0) return false;
         }
-        return !cfg_.lockstep_wait_demand || pending_demand.count(k) > 0;
+        return !cfg_.lockstep_wait_demand || pending_demand.count(k) > 0 || demand_through >= k;
       };
       const auto status = lockstep.AwaitGrant(step, ready, timeout);
       UpdateCounters();
@@ -283,7 +290,7 @@ class TractionService {
       const double time_s = step.implicit ? pending.at({k, 1}).time_s() : step.time_s;
       TakeEstimates();
       for (auto it = pending_demand.begin(); it != pending_demand.end() && it->first <= k;) {
-        latest_.Add(it->second);
+        apply_demand(it->second);
         it = pending_demand.erase(it);
       }
       latest_.ClearAxles();

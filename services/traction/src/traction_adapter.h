@@ -45,8 +45,9 @@ struct TractionServiceConfig {
   std::size_t state_publish_every = 10;
   /// Use the vehicle's AdhesionEstimate (axle_index 0, health OK) as feed-forward.
   bool use_estimate = false;
-  /// Lock-step: step k also waits for a TractionDemand tagged k (a driver that publishes one
-  /// per step), so the run does not depend on arrival times. Otherwise demands tagged with a
+  /// Lock-step: step k also waits for a TractionDemand that covers it (tagged j <= k with
+  /// j + hold_steps >= k; a driver that publishes one per step or per flat stretch), so the run
+  /// does not depend on arrival times. Otherwise demands tagged with a
   /// step apply from that step on, untagged ones (kFreeRunning) from the next step computed.
   bool lockstep_wait_demand = false;
   /// Lock-step: offer implicit steps (runtime/lockstep.h: no grant and done messages; the axle

@@ -173,13 +173,19 @@ class VehicleService {
         ++published_;
       }
     }
-    if (demand_pub_) {
+    // Lock-step: one demand for as many steps as the profiles stay flat (hold_steps), so that a
+    // step usually moves one sample less; free-running: one per step.
+    if (demand_pub_ && (k == msg::kFreeRunning || k > demand_through_)) {
       msg::TractionDemand d;
       d.vehicle_id(vehicle_);
       d.time_s(h.time_s);
-      d.sequence_number(seq_);
+      d.sequence_number(demand_seq_++);
       d.step_index(k);
       d.demand_N(vs::DemandFromProfiles(scenario_, h.time_s));
+      if (k != msg::kFreeRunning) {
+        d.hold_steps(vs::DemandHoldSteps(scenario_, h.time_s, cfg_.step_s));
+        demand_through_ = k + d.hold_steps();
+      }
       if (demand_pub_->Write(d)) ++published_;
     }
     ++seq_;
@@ -340,6 +346,8 @@ class VehicleService {
   msg::AxleStateBatch batch_;
   rt::Publisher<msg::VehicleState> state_pub_;
   std::optional<rt::Publisher<msg::TractionDemand>> demand_pub_;
+  std::int64_t demand_through_ = -1;  // last lock-step step the published demands cover
+  std::uint64_t demand_seq_ = 0;
   std::uint64_t seq_ = 0;
   std::uint64_t published_ = 0;
   std::int64_t done_ = 0;

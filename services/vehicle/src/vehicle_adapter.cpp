@@ -132,6 +132,14 @@ double DemandFromProfiles(const config::Scenario& scenario, double time_s) {
   return sum_Nm / scenario.vehicle.contact.wheel_radius_m;
 }
 
+std::uint32_t DemandHoldSteps(const config::Scenario& scenario, double time_s, double step_s,
+                              std::uint32_t max_hold_steps) {
+  const double until = scenario.TorqueConstantUntil(time_s);
+  const double n = std::floor((until - time_s - 1e-3 * step_s) / step_s);
+  if (!(n > 0.0)) return 0;
+  return n >= static_cast<double>(max_hold_steps) ? max_hold_steps : static_cast<std::uint32_t>(n);
+}
+
 double AxleTorqueFromWheelset(double wheelset_torque_Nm, double gear_efficiency) {
   return wheelset_torque_Nm >= 0.0 ? wheelset_torque_Nm / gear_efficiency
                                    : wheelset_torque_Nm * gear_efficiency;

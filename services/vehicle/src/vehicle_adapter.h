@@ -82,6 +82,17 @@ double AxleTorqueFromWheelset(double wheelset_torque_Nm, double gear_efficiency)
 /// radius [N].
 double DemandFromProfiles(const config::Scenario& scenario, double time_s);
 
+/// Longest TractionDemand.hold_steps a lock-step vehicle sends: one demand per second of
+/// simulated time at a 1 ms step when the profiles are flat [-].
+inline constexpr std::uint32_t kMaxDemandHoldSteps = 1000;
+
+/// For the lock-step step at time_s: for how many following steps of step_s the demand
+/// (DemandFromProfiles) is the value it has at time_s, bit for bit, at most max_hold_steps [-].
+/// A step's time may differ from time_s + j step_s by rounding; the hold stops 1e-3 step_s
+/// short of the next change of the profiles, far more than that.
+std::uint32_t DemandHoldSteps(const config::Scenario& scenario, double time_s, double step_s,
+                              std::uint32_t max_hold_steps = kMaxDemandHoldSteps);
+
 /// Larger wheelset torques are not a command but garbage [N m] (the Re 460 reaches ~42 kN m).
 inline constexpr double kMaxCommandTorque_Nm = 1e6;
 

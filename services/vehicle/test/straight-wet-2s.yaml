@@ -13,4 +13,4 @@ sensors: {radar: true, seed: 7}
 # Used only as the driver's demand (publish_demand) in the test with railtwin-traction.
 torque:
   - axles: [1, 2, 3, 4]
-    points_s_Nm: [[0.0, 0.0], [1.0, 45000.0], [2.0, 45000.0]]
+    points_s_Nm: [[0.0, 0.0], [0.5, 45000.0], [2.0, 45000.0]]

@@ -120,6 +120,34 @@ TEST(VehicleAdapter, DemandFromProfilesIsTheWheelRimForceOfTheTorques) {
                std::invalid_argument);
 }
 
+TEST(VehicleAdapter, DemandHoldsOverTheFlatStretchesOfTheProfiles) {
+  // Flat at 100 N m to 1 s, a ramp to 200 N m at 2 s, flat after; a second profile flat to 3 s.
+  auto s = config::ParseScenario(
+      "vehicle: re460\ntrack: {segments: [{type: straight, length_m: 100.0}]}\n"
+      "torque:\n  - {axles: [1, 2], points_s_Nm: [[0.0, 100.0], [1.0, 100.0], [2.0, 200.0]]}\n"
+      "  - {axles: [3], points_s_Nm: [[0.0, 50.0], [3.0, 50.0], [4.0, 0.0]]}\n");
+  constexpr double dt = 1e-3;
+  EXPECT_EQ(DemandHoldSteps(s, 0.0, dt), 999u);  // steps at 1 ms ... 999 ms; 1 s is left out
+  EXPECT_EQ(DemandHoldSteps(s, 0.5, dt), 499u);
+  EXPECT_EQ(DemandHoldSteps(s, 0.5, dt, 10), 10u);
+  EXPECT_EQ(DemandHoldSteps(s, 1.5, dt), 0u);    // ramping: one demand per step
+  EXPECT_EQ(DemandHoldSteps(s, 2.0, dt), 999u);  // up to the second profile's change at 3 s
+  EXPECT_EQ(DemandHoldSteps(s, 3.0, dt), 0u);
+  EXPECT_EQ(DemandHoldSteps(s, 4.0, dt), kMaxDemandHoldSteps);
+  // Over steps accumulated as a simulator does (t += dt), every held step has the demand of
+  // the step that sent it, bit for bit.
+  double t = 0.0;
+  double sent_N = 0.0;
+  std::int64_t through = -1;
+  for (std::int64_t k = 0; k < 5000; ++k, t += dt) {
+    if (k > through) {
+      sent_N = DemandFromProfiles(s, t);
+      through = k + DemandHoldSteps(s, t, dt);
+    }
+    ASSERT_EQ(DemandFromProfiles(s, t), sent_N) << "step " << k;
+  }
+}
+
 TEST(VehicleAdapter, AxleStateFormIsPerAxleUnlessConfigured) {
   EXPECT_EQ(ParseVehicleServiceConfig(YAML::Load("mode: lockstep")).axle_state_form,
             config::SampleForm::kPerAxle);

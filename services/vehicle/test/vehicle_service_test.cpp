@@ -253,6 +253,9 @@ TEST_P(LockstepWithTraction, IsBitIdenticalToTheInProcessLoop) {
   rt::TorqueCommandInput::Options co;
   co.vehicle_id = kVehicle;
   rt::TorqueCommandInput cmd_sub(participant, co);
+  rt::Subscriber<msg::TractionDemand>::Options demand_options;
+  demand_options.vehicle_id = kVehicle;
+  rt::Subscriber<msg::TractionDemand> demand_sub(participant, demand_options);
 
   rt::ChildProcess::Options vo;
   vo.stderr_path = dir.File("vehicle.err");
@@ -337,15 +340,30 @@ TEST_P(LockstepWithTraction, IsBitIdenticalToTheInProcessLoop) {
   RecordProperty("final_speed_mps", std::to_string(twin.speed_mps()));
   EXPECT_GT(max_torque, 0.2 * 45000.0 * eta);
   // Commands of the controller in the configured form: the first steps' may precede the match
-  // on traction's side, none after it is lost, up to the last step (traction waits for its
-  // readers' acknowledgments before it exits).
+  // on traction's side (which can fall between the per-axle commands of a step), none after it
+  // is lost, up to the last step (traction waits for its readers' acknowledgments before it
+  // exits).
   std::map<std::int64_t, int> commands_of_step;
   for (const auto& cmd : cmd_sub.TakeAll()) ++commands_of_step[cmd.step_index()];
   ASSERT_FALSE(commands_of_step.empty());
   EXPECT_LT(commands_of_step.begin()->first, kSteps / 2);
-  for (std::int64_t k = commands_of_step.begin()->first; k < kSteps; ++k) {
+  for (std::int64_t k = commands_of_step.begin()->first + 1; k < kSteps; ++k) {
     ASSERT_EQ(commands_of_step[k], 4) << "step " << k;
   }
+  // The demand: one per step while it ramps (0.5 s), then one for the flat rest (hold_steps),
+  // each starting where the one before ends.
+  const auto demands = demand_sub.TakeAll();
+  ASSERT_FALSE(demands.empty());
+  EXPECT_LT(demands.front().step_index(), kSteps / 4);
+  for (std::size_t i = 1; i < demands.size(); ++i) {
+    ASSERT_EQ(demands[i].step_index(),
+              demands[i - 1].step_index() + std::int64_t{demands[i - 1].hold_steps()} + 1)
+        << "demand " << i;
+    EXPECT_EQ(demands[i].demand_N(),
+              vehicle_service::DemandFromProfiles(scenario, demands[i].time_s()));
+  }
+  EXPECT_GE(demands.back().step_index() + std::int64_t{demands.back().hold_steps()}, kSteps - 1);
+  EXPECT_LE(demands.size(), std::size_t{502});
   // Every step's 4 states once (the final state's may arrive after the run's end).
   EXPECT_GE(axle_sub.stats().received, static_cast<std::uint64_t>(4 * kSteps));
   EXPECT_LE(axle_sub.stats().received, static_cast<std::uint64_t>(4 * (kSteps + 1)));

@@ -26,6 +26,9 @@ struct TorqueProfile {
   std::vector<int> axles{1, 2, 3, 4};
   std::vector<std::pair<double, double>> points;  ///< (time_s, torque_Nm), time increasing
   double At(double time_s) const;
+  /// The latest time t' >= time_s with At() constant (bit for bit) on [time_s, t'] [s]: time_s
+  /// inside a ramp, +infinity once no later point changes the value.
+  double ConstantUntil(double time_s) const;
 };
 
 /// Closed-loop traction control instead of a torque profile (docs/controller.md, "Closed loop
@@ -70,6 +73,9 @@ struct Scenario {
   std::string source;  ///< metadata "source" of the run CSV
   /// Axle torques at time t (sum of the profiles per axle).
   vehicle::AxleTorques TorqueAt(double time_s) const;
+  /// The latest time t' >= time_s up to which TorqueAt() stays what it is at time_s (the
+  /// smallest TorqueProfile::ConstantUntil) [s].
+  double TorqueConstantUntil(double time_s) const;
   void Validate() const;
 };
 

@@ -33,6 +33,7 @@ void VisitFields(M& m, V&& v) {
 template <MessageOf<msg::TractionDemand> M, class V>
 void VisitFields(M& m, V&& v) {
   RT_F(vehicle_id); RT_F(time_s); RT_F(sequence_number); RT_F(step_index); RT_F(demand_N);
+  RT_F(hold_steps);
 }
 template <MessageOf<msg::TorqueCommand> M, class V>
 void VisitFields(M& m, V&& v) {
