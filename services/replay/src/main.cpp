@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "railtwin/io/run_csv.h"
@@ -41,6 +42,7 @@ struct Cli {
   std::uint32_t vehicle_id = 0;
   std::size_t wait_subscribers = 0;
   double wait_timeout_s = 10.0;
+  double wait_settle_s = 0.2;
   double ack_timeout_s = 30.0;
   std::size_t ack_window_rows = 256;
   std::size_t batch_rows = 0;
@@ -94,6 +96,11 @@ class Replay {
                      io::FormatNumber(cli_.wait_timeout_s) + " s");
         return rt::kExitTimeout;
       }
+      // Our writer matched the subscribers; their readers may not have matched our writer yet
+      // (the two sides of discovery are independent, and DDS does not report the other side).
+      // A volatile reader drops what arrives before its side matched, so the first rows of a
+      // run could go missing, e.g. two axles of the first instant.
+      std::this_thread::sleep_for(Seconds(cli_.wait_settle_s));
     }
     ctx_.SetHealth(rt::ServiceHealth::kRunning);
     start_ = Clock::now();
@@ -283,6 +290,9 @@ int main(int argc, char** argv) {
     app.add_option("--wait-subscribers", cli.wait_subscribers,
                    "wait for N matched subscribers before publishing");
     app.add_option("--wait-timeout", cli.wait_timeout_s, "limit of that wait [s]");
+    app.add_option("--wait-settle", cli.wait_settle_s,
+                   "after that match, wait this long for the subscribers' side of it [s]")
+        ->check(CLI::NonNegativeNumber);
     app.add_option("--ack-window", cli.ack_window_rows,
                    "rows between waits for all acknowledgments (>= 1; default 256, with "
                    "--batch-rows N 20 N)")
