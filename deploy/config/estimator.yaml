@@ -21,7 +21,9 @@ wheel_load_N: 103005        # static load per wheel [N]
 wheel_radius_m: 0.55
 axle_inertia_kgm2: 450.0
 
-# Estimator (railtwin::estimator::EstimatorConfig, docs/estimator.md)
+# Estimator (railtwin::estimator::EstimatorConfig, docs/estimator.md "Configuration"): every
+# field of it is a key of its own name, plus prior: {mu0, A, B_spm, kA, kS} and
+# bands: {dry: 0.32, wet: 0.15, low: 0.08, very_low: 0.0}. The common ones:
 speed_noise_radps: 0.01
 pulses_per_rev: 100         # speed sensor [-]
 timer_resolution_s: 1.0e-6

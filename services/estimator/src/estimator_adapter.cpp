@@ -5,11 +5,13 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace railtwin::estimator_service {
 
@@ -59,6 +61,57 @@ void EstimatorServiceConfig::Validate() const {
   estimator.Validate();
 }
 
+namespace {
+
+// Every scalar of estimator::EstimatorConfig, by its field name (YAML key = field name).
+constexpr std::array<std::pair<const char*, double estimator::EstimatorConfig::*>, 37>
+    kEstimatorReals{{
+        {"speed_noise_radps", &estimator::EstimatorConfig::speed_noise_radps},
+        {"pulses_per_rev", &estimator::EstimatorConfig::pulses_per_rev},
+        {"timer_resolution_s", &estimator::EstimatorConfig::timer_resolution_s},
+        {"torque_noise_Nm", &estimator::EstimatorConfig::torque_noise_Nm},
+        {"force_walk_N_per_sqrt_s", &estimator::EstimatorConfig::force_walk_N_per_sqrt_s},
+        {"outlier_gate_sigma", &estimator::EstimatorConfig::outlier_gate_sigma},
+        {"max_gap_s", &estimator::EstimatorConfig::max_gap_s},
+        {"max_speed_radps", &estimator::EstimatorConfig::max_speed_radps},
+        {"max_torque_Nm", &estimator::EstimatorConfig::max_torque_Nm},
+        {"reference_speed_noise_mps", &estimator::EstimatorConfig::reference_speed_noise_mps},
+        {"speed_walk_mps_per_sqrt_s", &estimator::EstimatorConfig::speed_walk_mps_per_sqrt_s},
+        {"speed_correction_max_use", &estimator::EstimatorConfig::speed_correction_max_use},
+        {"max_train_mass_ratio", &estimator::EstimatorConfig::max_train_mass_ratio},
+        {"prior_std_mu0", &estimator::EstimatorConfig::prior_std_mu0},
+        {"prior_std_kA", &estimator::EstimatorConfig::prior_std_kA},
+        {"prior_std_kS", &estimator::EstimatorConfig::prior_std_kS},
+        {"prior_std_B_spm", &estimator::EstimatorConfig::prior_std_B_spm},
+        {"walk_mu0_per_sqrt_s", &estimator::EstimatorConfig::walk_mu0_per_sqrt_s},
+        {"walk_kA_per_sqrt_s", &estimator::EstimatorConfig::walk_kA_per_sqrt_s},
+        {"walk_kS_per_sqrt_s", &estimator::EstimatorConfig::walk_kS_per_sqrt_s},
+        {"walk_B_spm_per_sqrt_s", &estimator::EstimatorConfig::walk_B_spm_per_sqrt_s},
+        {"model_noise_mu", &estimator::EstimatorConfig::model_noise_mu},
+        {"data_filter_s", &estimator::EstimatorConfig::data_filter_s},
+        {"identification_period_s", &estimator::EstimatorConfig::identification_period_s},
+        {"output_period_s", &estimator::EstimatorConfig::output_period_s},
+        {"min_speed_mps", &estimator::EstimatorConfig::min_speed_mps},
+        {"change_detect_weight", &estimator::EstimatorConfig::change_detect_weight},
+        {"change_detect_threshold", &estimator::EstimatorConfig::change_detect_threshold},
+        {"max_confident_std", &estimator::EstimatorConfig::max_confident_std},
+        {"min_excitation", &estimator::EstimatorConfig::min_excitation},
+        {"excitation_memory_s", &estimator::EstimatorConfig::excitation_memory_s},
+        {"min_spread", &estimator::EstimatorConfig::min_spread},
+        {"spread_memory_s", &estimator::EstimatorConfig::spread_memory_s},
+        {"min_creep_reach", &estimator::EstimatorConfig::min_creep_reach},
+        {"min_reach_mu_fraction", &estimator::EstimatorConfig::min_reach_mu_fraction},
+        {"min_creep_sweep", &estimator::EstimatorConfig::min_creep_sweep},
+        {"mu_max_upper", &estimator::EstimatorConfig::mu_max_upper},
+    }};
+constexpr std::array<std::pair<const char*, std::size_t estimator::EstimatorConfig::*>, 2>
+    kEstimatorCounts{{
+        {"max_consecutive_rejects", &estimator::EstimatorConfig::max_consecutive_rejects},
+        {"change_detect_rejects", &estimator::EstimatorConfig::change_detect_rejects},
+    }};
+
+}  // namespace
+
 EstimatorServiceConfig ParseEstimatorConfig(const YAML::Node& doc,
                                             const std::string& preset_override) {
   EstimatorServiceConfig c;
@@ -72,16 +125,20 @@ EstimatorServiceConfig ParseEstimatorConfig(const YAML::Node& doc,
       "vehicle_preset", "axle_count", "mass_kg", "train_mass_kg", "wheel_load_N", "wheel_radius_m",
       "axle_inertia_kgm2", "axles_per_bogie", "cg_height_m", "bogie_spacing_m", "bogie_wheelbase_m",
       "traction_height_m",
-      // estimator
-      "speed_noise_radps", "pulses_per_rev", "timer_resolution_s", "torque_noise_Nm",
-      "reference_speed_noise_mps", "output_period_s", "min_speed_mps", "max_confident_std",
+      // estimator: every scalar of EstimatorConfig (kEstimatorReals, kEstimatorCounts) and
+      "prior", "bands",
       // service
       "publish_period_s", "max_vehicles", "input_timeout_s",
       // resume
       "resume", "state_file", "state_save_period_s", "resume_wait_s", "resume_max_age_s"};
   for (const auto& kv : doc) {
     const std::string key = kv.first.as<std::string>();
-    if (kKnown.count(key) == 0) throw std::invalid_argument(key + ": unknown configuration key");
+    const auto is = [&key](const auto& entry) { return key == entry.first; };
+    if (kKnown.count(key) == 0 &&
+        std::none_of(kEstimatorReals.begin(), kEstimatorReals.end(), is) &&
+        std::none_of(kEstimatorCounts.begin(), kEstimatorCounts.end(), is)) {
+      throw std::invalid_argument(key + ": unknown configuration key");
+    }
   }
   if (doc["vehicle_preset"] && preset_override.empty()) {
     std::string name;
@@ -101,14 +158,36 @@ EstimatorServiceConfig ParseEstimatorConfig(const YAML::Node& doc,
   ReadOptional(doc, "bogie_wheelbase_m", v.bogie_wheelbase_m);
   ReadOptional(doc, "traction_height_m", v.traction_height_m);
   auto& e = c.estimator;
-  ReadOptional(doc, "speed_noise_radps", e.speed_noise_radps);
-  ReadOptional(doc, "pulses_per_rev", e.pulses_per_rev);
-  ReadOptional(doc, "timer_resolution_s", e.timer_resolution_s);
-  ReadOptional(doc, "torque_noise_Nm", e.torque_noise_Nm);
-  ReadOptional(doc, "reference_speed_noise_mps", e.reference_speed_noise_mps);
-  ReadOptional(doc, "output_period_s", e.output_period_s);
-  ReadOptional(doc, "min_speed_mps", e.min_speed_mps);
-  ReadOptional(doc, "max_confident_std", e.max_confident_std);
+  for (const auto& [key, field] : kEstimatorReals) ReadOptional(doc, key, e.*field);
+  for (const auto& [key, field] : kEstimatorCounts) ReadOptional(doc, key, e.*field);
+  if (const auto prior = doc["prior"]) {
+    if (!prior.IsMap())
+      throw std::invalid_argument("prior: expected a mapping of Polach parameters");
+    for (const auto& kv : prior) {
+      const std::string key = kv.first.as<std::string>();
+      if (key != "mu0" && key != "A" && key != "B_spm" && key != "kA" && key != "kS") {
+        throw std::invalid_argument("prior." + key +
+                                    ": unknown Polach parameter (mu0, A, B_spm, kA, kS)");
+      }
+    }
+    ReadOptional(prior, "mu0", e.prior.mu0);
+    ReadOptional(prior, "A", e.prior.A);
+    ReadOptional(prior, "B_spm", e.prior.B_spm);
+    ReadOptional(prior, "kA", e.prior.kA);
+    ReadOptional(prior, "kS", e.prior.kS);
+  }
+  if (const auto bands = doc["bands"]) {
+    if (!bands.IsMap() || bands.size() == 0) {
+      throw std::invalid_argument("bands: expected a mapping of class name to lowest mu_max");
+    }
+    e.bands.clear();
+    for (const auto& kv : bands) {
+      estimator::ConditionBand b;
+      b.name = kv.first.as<std::string>();
+      ReadOptional(bands, b.name.c_str(), b.mu_max_min);
+      e.bands.push_back(std::move(b));
+    }
+  }
   ReadOptional(doc, "publish_period_s", c.publish_period_s);
   ReadOptional(doc, "input_timeout_s", c.input_timeout_s);
   ReadOptional(doc, "max_vehicles", c.max_vehicles);

@@ -84,6 +84,56 @@ max_vehicles: 8
   EXPECT_NE(message("vehicle_preset: tgv").find("tgv"), std::string::npos);
 }
 
+// Every tuning field of railtwin::estimator::EstimatorConfig is a key of its own name.
+TEST(EstimatorConfig, EveryEstimatorFieldIsAKey) {
+  const EstimatorServiceConfig c = ParseEstimatorConfig(YAML::Load(R"(
+speed_correction_max_use: 0.2
+min_reach_mu_fraction: 0.95
+min_creep_sweep: 0.3
+force_walk_N_per_sqrt_s: 1.0e5
+walk_B_spm_per_sqrt_s: 0.01
+mu_max_upper: 0.7
+change_detect_rejects: 12
+max_consecutive_rejects: 40
+prior: {mu0: 0.3, kS: 0.1}
+bands: {good: 0.25, poor: 0.0}
+)"));
+  const auto& e = c.estimator;
+  EXPECT_DOUBLE_EQ(e.speed_correction_max_use, 0.2);
+  EXPECT_DOUBLE_EQ(e.min_reach_mu_fraction, 0.95);
+  EXPECT_DOUBLE_EQ(e.min_creep_sweep, 0.3);
+  EXPECT_DOUBLE_EQ(e.force_walk_N_per_sqrt_s, 1e5);
+  EXPECT_DOUBLE_EQ(e.walk_B_spm_per_sqrt_s, 0.01);
+  EXPECT_DOUBLE_EQ(e.mu_max_upper, 0.7);
+  EXPECT_EQ(e.change_detect_rejects, 12u);
+  EXPECT_EQ(e.max_consecutive_rejects, 40u);
+  const estimator::EstimatorConfig d;
+  EXPECT_DOUBLE_EQ(e.prior.mu0, 0.3);
+  EXPECT_DOUBLE_EQ(e.prior.kS, 0.1);
+  EXPECT_DOUBLE_EQ(e.prior.A, d.prior.A);  // the prior's other parameters keep their defaults
+  ASSERT_EQ(e.bands.size(), 2u);
+  EXPECT_EQ(e.bands[0].name, "good");
+  EXPECT_DOUBLE_EQ(e.bands[0].mu_max_min, 0.25);
+  EXPECT_NO_THROW(c.Validate());
+
+  auto message = [](const char* yaml) {
+    try {
+      ParseEstimatorConfig(YAML::Load(yaml)).Validate();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no exception");
+  };
+  EXPECT_NE(message("min_creep_sweep: -1").find("min_creep_sweep"), std::string::npos);
+  EXPECT_NE(message("change_detect_rejects: many").find("change_detect_rejects"),
+            std::string::npos);
+  EXPECT_NE(message("prior: {mu: 0.3}").find("prior.mu"), std::string::npos);
+  EXPECT_NE(message("prior: {kA: 0.2, kS: 0.3}").find("kS"), std::string::npos);
+  EXPECT_NE(message("prior: 0.3").find("prior"), std::string::npos);
+  EXPECT_NE(message("bands: [dry]").find("bands"), std::string::npos);
+  EXPECT_NE(message("bands: {dry: -0.1}").find("bands"), std::string::npos);
+}
+
 TEST(EstimatorConfig, PresetOverrideComesFirstAndYamlKeysStillApply) {
   const EstimatorServiceConfig c =
       ParseEstimatorConfig(YAML::Load("vehicle_preset: nonexistent\naxle_count: 2"), "re460");
