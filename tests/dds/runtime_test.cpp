@@ -11,6 +11,7 @@
 #include "railtwin/runtime/inbox.h"
 #include "railtwin/runtime/lockstep.h"
 #include "railtwin/runtime/participant.h"
+#include "railtwin/runtime/phase_times.h"
 #include "railtwin/runtime/pubsub.h"
 #include "railtwin/runtime/topics.h"
 
@@ -28,6 +29,26 @@ TEST(Inbox, KeepsFifoOrderAndDropsOldestWhenFull) {
   EXPECT_EQ(inbox.TakeAll(), (std::vector<int>{2, 3, 4}));
   EXPECT_FALSE(inbox.TryTake().has_value());
   EXPECT_THROW(rt::Inbox<int>(0), std::invalid_argument);
+}
+
+TEST(PhaseTimes, MeansPerIterationOfEachPhase) {
+  rt::PhaseTimes<2> p({"wait", "compute"});
+  EXPECT_EQ(p.Summary(), "");
+  for (int i = 0; i < 3; ++i) {
+    p.Start();
+    std::this_thread::sleep_for(2ms);
+    p.End(0);
+    p.End(1);
+  }
+  EXPECT_EQ(p.count(), 3u);
+  const std::string s = p.Summary();
+  // "wait W us, compute C us per step": W >= 2000 (sleep_for sleeps at least that long).
+  ASSERT_EQ(s.rfind("wait ", 0), 0u) << s;
+  EXPECT_GE(std::stod(s.substr(5)), 2000.0) << s;
+  const auto c = s.find(", compute ");
+  ASSERT_NE(c, std::string::npos) << s;
+  EXPECT_LT(std::stod(s.substr(c + 10)), 1000.0) << s;
+  EXPECT_NE(s.find(" us per step"), std::string::npos) << s;
 }
 
 TEST(Inbox, WakesAWaiterOnAnotherThreadThroughItsSignal) {

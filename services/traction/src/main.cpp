@@ -15,6 +15,7 @@
 #include "railtwin/runtime/batched_input.h"
 #include "railtwin/runtime/lockstep.h"
 #include "railtwin/runtime/log.h"
+#include "railtwin/runtime/phase_times.h"
 #include "railtwin/runtime/pubsub.h"
 #include "railtwin/runtime/service.h"
 #include "railtwin/runtime/topics.h"
@@ -256,6 +257,8 @@ class TractionService {
       }
     };
     const auto& gear = cfg_.controller.adhesion.gear;
+    // Wait (for the grant and the step's inputs), compute (controller step and publication).
+    rt::PhaseTimes<2> phases({"wait", "compute"});
     while (true) {
       rt::LockstepStep step;
       auto ready = [&](std::int64_t k) {
@@ -274,10 +277,13 @@ class TractionService {
         }
         return !cfg_.lockstep_wait_demand || pending_demand.count(k) > 0 || demand_through >= k;
       };
+      phases.Start();
       const auto status = lockstep.AwaitGrant(step, ready, timeout);
+      phases.End(0);
       UpdateCounters();
       if (status == rt::LockstepStatus::kFinished || status == rt::LockstepStatus::kStopped) {
-        rt::LogInfo("lock-step run ended: " + std::string(rt::ToString(status)));
+        rt::LogInfo("lock-step run ended: " + std::string(rt::ToString(status)) +
+                    (phases.count() > 0 ? "; wall time: " + phases.Summary() : std::string()));
         AwaitDelivery();
         return rt::kExitOk;
       }
@@ -302,6 +308,7 @@ class TractionService {
           controller_.Step(step.step_s, latest_.Build(0.0, time_s, gear, cfg_.use_estimate));
       const std::uint32_t n = Publish(out, time_s, k);
       lockstep.Done(k, time_s, n);
+      phases.End(1);
     }
   }
 

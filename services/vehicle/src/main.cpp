@@ -22,6 +22,7 @@
 #include "railtwin/runtime/batched_input.h"
 #include "railtwin/runtime/lockstep.h"
 #include "railtwin/runtime/log.h"
+#include "railtwin/runtime/phase_times.h"
 #include "railtwin/runtime/pubsub.h"
 #include "railtwin/runtime/service.h"
 #include "railtwin/runtime/topics.h"
@@ -130,6 +131,7 @@ class VehicleService {
     o << "; solver: " << st.steps << " steps, " << st.rhs_evals << " rhs, " << st.lin_setups
       << " setups, " << st.jac_evals << " Jacobians, " << st.err_test_fails << " error-test and "
       << st.nonlin_conv_fails << " convergence failures";
+    if (phases_.count() > 0) o << "; lock-step wall time: " << phases_.Summary();
     rt::LogInfo(o.str());
     return code;
   }
@@ -167,12 +169,6 @@ class VehicleService {
         if (axle_pub_->Write(vs::ToAxleState(reading, a, h))) ++published_;
       }
     }
-    if (seq_ % static_cast<std::uint64_t>(cfg_.vehicle_state_every) == 0) {
-      if (state_pub_.Write(vs::ToVehicleState(plant_.Sim().Model(), plant_.Sim().State(),
-                                              plant_.Sim().Diagnose(), h))) {
-        ++published_;
-      }
-    }
     // Lock-step: one demand for as many steps as the profiles stay flat (hold_steps), so that a
     // step usually moves one sample less; free-running: one per step.
     if (demand_pub_ && (k == msg::kFreeRunning || k > demand_through_)) {
@@ -187,6 +183,13 @@ class VehicleService {
         demand_through_ = k + d.hold_steps();
       }
       if (demand_pub_->Write(d)) ++published_;
+    }
+    // Last: a lock-step participant waits for the samples above, observers for this one.
+    if (seq_ % static_cast<std::uint64_t>(cfg_.vehicle_state_every) == 0) {
+      if (state_pub_.Write(vs::ToVehicleState(plant_.Sim().Model(), plant_.Sim().State(),
+                                              plant_.Sim().Diagnose(), h))) {
+        ++published_;
+      }
     }
     ++seq_;
   }
@@ -238,8 +241,10 @@ class VehicleService {
     std::map<std::pair<std::int64_t, int>, double> pending;  // (step, axle) -> torque
     for (std::int64_t k = 0; k < steps_; ++k) {
       const double t = plant_.Time();
+      phases_.Start();
       Publish(k);
       master.Grant(k, t);
+      phases_.End(0);
       auto ready = [&] {
         for (const auto& c : cmd_sub_.TakeAll()) {
           if (c.step_index() >= k) pending[{c.step_index(), c.axle_index()}] = c.torque_Nm();
@@ -250,6 +255,7 @@ class VehicleService {
         return true;
       };
       const auto s = master.AwaitInputs(k, ready, timeout);
+      phases_.End(1);
       if (s == rt::LockstepStatus::kStopped) {
         master.Finish(k, t);
         return rt::kExitOk;
@@ -268,6 +274,7 @@ class VehicleService {
         master.Finish(k, t);
         return rt::kExitFailure;
       }
+      phases_.End(2);
       if ((k & 1023) == 0) UpdateCounters();
     }
     Publish(steps_);  // the final state
@@ -346,6 +353,8 @@ class VehicleService {
   msg::AxleStateBatch batch_;
   rt::Publisher<msg::VehicleState> state_pub_;
   std::optional<rt::Publisher<msg::TractionDemand>> demand_pub_;
+  // Lock-step: publish (outputs, grant), wait (for the participants' inputs), integrate.
+  rt::PhaseTimes<3> phases_{{"publish", "wait", "integrate"}};
   std::int64_t demand_through_ = -1;  // last lock-step step the published demands cover
   std::uint64_t demand_seq_ = 0;
   std::uint64_t seq_ = 0;
