@@ -16,12 +16,20 @@ services:
     command: [railtwin-vehicle, --domain, "${domain_id}", --axle-state-form, batch]
     config: config/vehicle.yaml
     exit_ends_run: true
+    # Vehicle and traction on CPUs of their own: each process's DDS receive thread and main
+    # thread then share a core, and handing a sample over needs no cross-core wake-up (6.1-6.4x
+    # real time against 5.1-5.7x unpinned on 2 cores, docs/benchmarks.md). The estimator shares
+    # the vehicle's CPU and works while the vehicle waits. CPUs this machine lacks are left out
+    # (docs/launch.md).
+    cpus: [0]
 
   - name: traction
     command: [railtwin-traction, --domain, "${domain_id}", --mode, lockstep,
               --lockstep-wait-demand, "true", --command-form, batch]
     config: config/traction.yaml
+    cpus: [1]
 
   - name: estimator
     command: [railtwin-estimator, --domain, "${domain_id}"]
     config: config/estimator.yaml
+    cpus: [0]

@@ -1,5 +1,6 @@
 #include "railtwin/launch/description.h"
 
+#include <sched.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
@@ -107,6 +108,8 @@ std::string GetString(const Context& ctx, const YAML::Node& node, const std::str
   if (!node.IsScalar()) ctx.Fail(node, key, "must be a string");
   return node.Scalar();
 }
+
+constexpr int kMaxCpu = CPU_SETSIZE - 1;  // highest CPU a cpu_set_t holds
 
 int GetInt(const Context& ctx, const YAML::Node& node, const std::string& key, int lo, int hi) {
   if (!node.IsScalar()) ctx.Fail(node, key, "must be an integer");
@@ -438,10 +441,10 @@ LaunchDescription ParseDescription(const std::string& yaml_text, const std::stri
     const YAML::Node s = services[i];
     const std::string key = "services[" + std::to_string(i) + "]";
     entries.push_back(s);
-    CheckKeys(
-        ctx, s, key,
-        {"name", "command", "config", "env", "restart", "max_restarts", "restart_backoff_s",
-         "restart_backoff_max_s", "start_after", "ready_delay_s", "required", "exit_ends_run"});
+    CheckKeys(ctx, s, key,
+              {"name", "command", "config", "env", "restart", "max_restarts", "restart_backoff_s",
+               "restart_backoff_max_s", "start_after", "ready_delay_s", "required", "exit_ends_run",
+               "cpus"});
     ServiceSpec spec;
     spec.line = s.Mark().is_null() ? 0 : s.Mark().line + 1;
     if (!s["name"]) ctx.Fail(s, key + ".name", "missing");
@@ -543,6 +546,17 @@ LaunchDescription ParseDescription(const std::string& yaml_text, const std::stri
     if (s["required"]) spec.required = GetBool(ctx, s["required"], key + ".required");
     if (s["exit_ends_run"]) {
       spec.exit_ends_run = GetBool(ctx, s["exit_ends_run"], key + ".exit_ends_run");
+    }
+    if (const YAML::Node cpus = s["cpus"]; cpus && !cpus.IsNull()) {
+      if (!cpus.IsSequence()) ctx.Fail(cpus, key + ".cpus", "must be a list of CPU numbers");
+      for (std::size_t k = 0; k < cpus.size(); ++k) {
+        const std::string where = key + ".cpus[" + std::to_string(k) + "]";
+        const int cpu = GetInt(ctx, cpus[k], where, 0, kMaxCpu);
+        if (std::find(spec.cpus.begin(), spec.cpus.end(), cpu) != spec.cpus.end()) {
+          ctx.FailValue(cpus[k], where, "is listed twice", std::to_string(cpu));
+        }
+        spec.cpus.push_back(cpu);
+      }
     }
     d.services.push_back(std::move(spec));
   }

@@ -37,6 +37,10 @@ void PrintPlan(const rl::LaunchDescription& d) {
                 rl::ToString(s.restart), s.max_restarts, s.restart_backoff_s,
                 s.restart_backoff_max_s, s.required ? "true" : "false",
                 s.exit_ends_run ? "true" : "false");
+    if (!s.cpus.empty()) {
+      std::printf(", cpus");
+      for (int c : s.cpus) std::printf(" %d", c);
+    }
     if (!s.start_after.empty()) {
       std::printf(", after");
       for (const auto& a : s.start_after) std::printf(" %s", a.c_str());

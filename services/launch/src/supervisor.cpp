@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/stat.h>
@@ -239,6 +240,30 @@ class Supervisor {
     return next;
   }
 
+  // The service's `cpus` that this process may use, as a set and as text ("" = unpinned);
+  // says which are left out and why.
+  std::string Affinity(Service& s, cpu_set_t& set) {
+    CPU_ZERO(&set);
+    if (s.spec->cpus.empty()) return {};
+    cpu_set_t allowed;
+    CPU_ZERO(&allowed);
+    if (::sched_getaffinity(0, sizeof allowed, &allowed) != 0)
+      throw SystemError("sched_getaffinity");
+    std::string used, missing;
+    for (int cpu : s.spec->cpus) {
+      std::string& list = CPU_ISSET(cpu, &allowed) ? used : missing;
+      if (!list.empty()) list += ',';
+      list += std::to_string(cpu);
+      if (CPU_ISSET(cpu, &allowed)) CPU_SET(cpu, &set);
+    }
+    if (!missing.empty()) {
+      ServiceMessage(s, "'" + s.spec->name + "': cpus " + missing +
+                            " not available to the launcher" +
+                            (used.empty() ? ", running unpinned" : ", left out"));
+    }
+    return used;
+  }
+
   void Start(std::size_t index) {
     Service& s = services_[index];
     const ServiceSpec& spec = *s.spec;
@@ -270,6 +295,9 @@ class Supervisor {
     for (auto& e : env) envp.push_back(e.data());
     envp.push_back(nullptr);
 
+    cpu_set_t cpus;
+    const std::string pinned = Affinity(s, cpus);
+
     int out[2], err[2], status[2];
     if (::pipe2(out, O_CLOEXEC) != 0) throw SystemError("pipe");
     if (::pipe2(err, O_CLOEXEC) != 0) throw SystemError("pipe");
@@ -293,6 +321,7 @@ class Supervisor {
       if (devnull >= 0) ::dup2(devnull, 0);
       ::dup2(out[1], 1);
       ::dup2(err[1], 2);
+      if (!pinned.empty()) ::sched_setaffinity(0, sizeof cpus, &cpus);
       ::execve(argv[0], argv.data(), envp.data());
       const int e = errno;
       [[maybe_unused]] const ssize_t n = ::write(status[1], &e, sizeof e);
@@ -331,7 +360,8 @@ class Supervisor {
         if (!cmd.empty()) cmd += ' ';
         cmd += ShellQuote(a);
       }
-      ServiceMessage(s, "started '" + spec.name + "' (pid " + std::to_string(pid) + "): " + cmd);
+      ServiceMessage(s, "started '" + spec.name + "' (pid " + std::to_string(pid) + ")" +
+                            (pinned.empty() ? "" : " on CPUs " + pinned) + ": " + cmd);
     }
   }
 

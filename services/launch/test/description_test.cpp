@@ -72,6 +72,7 @@ services:
     restart_backoff_max_s: 2
     required: false
     exit_ends_run: true
+    cpus: [1, 0]
   - name: obs
     command: [sh]
     start_after: [plant]
@@ -91,11 +92,13 @@ services:
   EXPECT_DOUBLE_EQ(p.restart_backoff_max_s, 2.0);
   EXPECT_FALSE(p.required);
   EXPECT_TRUE(p.exit_ends_run);
+  EXPECT_EQ(p.cpus, (std::vector<int>{1, 0}));
   const ServiceSpec& o = d.services[1];
+  EXPECT_TRUE(o.cpus.empty());
   EXPECT_EQ(o.env.at("SHARED"), "x-17");
   EXPECT_EQ(o.start_after, (std::vector<std::string>{"plant"}));
   EXPECT_DOUBLE_EQ(o.ready_delay_s, 0.5);
-  EXPECT_EQ(o.line, 15);
+  EXPECT_EQ(o.line, 16);
 }
 
 TEST(LaunchDescription, BadRestartPolicyNamesFileLineKeyAndValue) {
@@ -136,6 +139,10 @@ TEST(LaunchDescription, InvalidValuesAreRejected) {
               HasSubstr("services[0].required: must be true or false (value 'maybe')"));
   EXPECT_THAT(with("    start_after: a\n"), HasSubstr("must be a list of service names"));
   EXPECT_THAT(with("    env: {1BAD: x}\n"), HasSubstr("invalid environment variable name"));
+  EXPECT_THAT(with("    cpus: 1\n"), HasSubstr("services[0].cpus: must be a list of CPU numbers"));
+  EXPECT_THAT(with("    cpus: [0, -1]\n"), HasSubstr("services[0].cpus[1]: must be in [0, 1023]"));
+  EXPECT_THAT(with("    cpus: [1, 1]\n"),
+              HasSubstr("services[0].cpus[1]: is listed twice (value '1')"));
   EXPECT_THAT(ErrorOf("domain_id: 233\nservices: [{name: a, command: [sh]}]\n"),
               HasSubstr(":1:12: domain_id: must be in [0, 232] (value '233')"));
   EXPECT_THAT(ErrorOf("stop_grace_s: 0\nservices: [{name: a, command: [sh]}]\n"),

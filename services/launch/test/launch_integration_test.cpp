@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -333,6 +334,26 @@ TEST_F(LaunchIntegration, ExitEndsRunServiceEndsTheRunCleanly) {
   EXPECT_EQ(WaitExit(), 0) << Err();
   EXPECT_THAT(Err(), HasSubstr("'plant' ended (exit_ends_run): stopping all services"));
   EXPECT_THAT(Err(), HasSubstr("stopped 'ticker'"));
+}
+
+// cpus pins the process before it starts; CPUs the launcher may not use are left out, said so.
+TEST_F(LaunchIntegration, CpusPinTheServiceToTheAvailableOnes) {
+  cpu_set_t allowed;
+  ASSERT_EQ(::sched_getaffinity(0, sizeof allowed, &allowed), 0);
+  int cpu = 0;
+  while (!CPU_ISSET(cpu, &allowed)) ++cpu;  // the first CPU this test may use
+  const std::string c = std::to_string(cpu);
+  const fs::path file = WriteLaunchFile(R"(services:
+  - name: pinned
+    exit_ends_run: true
+    cpus: [)" + c + R"(, 1000]
+    command: [/bin/sh, -c, 'grep Cpus_allowed_list /proc/self/status']
+)");
+  Start({file.string()});
+  EXPECT_EQ(WaitExit(), 0) << Err();
+  EXPECT_THAT(Out(), HasSubstr("[pinned] Cpus_allowed_list:\t" + c + "\n"));
+  EXPECT_THAT(Err(), HasSubstr("'pinned': cpus 1000 not available to the launcher, left out"));
+  EXPECT_THAT(Err(), HasSubstr("on CPUs " + c + ":"));
 }
 
 TEST_F(LaunchIntegration, StartAfterWaitsUntilTheDependencyIsReady) {

@@ -48,7 +48,12 @@ struct ServiceSpec {
   double ready_delay_s = 0.0;  ///< running time after which this counts as ready [s], >= 0
   bool required = true;        ///< its final failure stops the run with exit code 1
   bool exit_ends_run = false;  ///< its final exit stops the run (code 0 if it exited with 0)
-  int line = 0;                ///< 1-based line of the entry in the file (0: unknown)
+  /// CPUs the process (all its threads) may run on, 0-based; empty: wherever the launcher may.
+  /// CPUs the launcher may not use are left out at start, with a warning; if none is left,
+  /// the service runs unpinned. Lock-step partners on cores of their own wake each other
+  /// faster (docs/benchmarks.md, "Lock-step co-simulation").
+  std::vector<int> cpus;
+  int line = 0;  ///< 1-based line of the entry in the file (0: unknown)
 };
 
 /// A whole launch file.
