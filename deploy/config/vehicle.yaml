@@ -15,8 +15,11 @@ duration_s: 0.0             # simulated time [s]; 0: the scenario's duration_s
 vehicle_state_every: 10     # VehicleState every n-th step [-]
 rate: 1.0                   # free-running: simulated / wall-clock time [-]
 lockstep_timeout_s: 10.0    # lock-step: wait for participants and inputs [s]
-publish_demand: true        # TractionDemand per step from the scenario's torque profiles
+publish_demand: true        # TractionDemand from the scenario's torque profiles (lock-step: one per flat stretch)
 axle_state_form: per_axle   # per_axle: AxleState per axle | batch: one AxleStateBatch per step
 lockstep_implicit_steps: true   # lock-step: no grant/done messages when every participant offers it
 command_timeout_s: 0.5      # free-running: torque of an axle without commands for this long ramps to 0 [s]; 0 = hold
 command_timeout_ramp_Nmps: 20000.0   # rate of that ramp at the wheelset [N m/s]
+# wait_readers: {railtwin/vehicle_state: 1}   # before the first step: wait for N readers of each topic [-]
+wait_readers_timeout_s: 10.0   # limit of that wait [s]; then exit 4
+wait_readers_settle_s: 0.2     # then this long, for the readers' side of the match [s]

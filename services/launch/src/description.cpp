@@ -173,13 +173,35 @@ std::string MakeAbsolute(const Context& ctx, const YAML::Node& node, const std::
   return p.lexically_normal().string();
 }
 
-// Applies one `a.b.c=value` override to the document.
+// Applies one `a.b.c=value` (replace) or `a.b.c+=value` (append to a list) override.
 void ApplyOverride(Context& ctx, YAML::Node& root, const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0) {
     throw DescriptionError("--set " + text + ": expected key=value");
   }
-  const std::string key = text.substr(0, eq);
+  const bool append = text[eq - 1] == '+';
+  const std::string key = text.substr(0, append ? eq - 1 : eq);
+  if (key.empty()) throw DescriptionError("--set " + text + ": expected key=value");
+  // Sets (or appends to) `target`, which `place` names in messages.
+  auto assign = [&](YAML::Node target, const YAML::Node& value, const std::string& place) {
+    if (!append) {
+      target = value;
+      ctx.MarkOverride(target, text);
+      return;
+    }
+    if (!target.IsSequence()) {
+      throw DescriptionError("--set " + text + ": '" + place + "' is not a list to append to");
+    }
+    const auto add = [&](const YAML::Node& v) {
+      target.push_back(v);
+      ctx.MarkOverride(target[target.size() - 1], text);
+    };
+    if (value.IsSequence()) {
+      for (const auto& v : value) add(v);
+    } else {
+      add(value);
+    }
+  };
   YAML::Node value;
   try {
     value = YAML::Load(text.substr(eq + 1));
@@ -218,8 +240,7 @@ void ApplyOverride(Context& ctx, YAML::Node& root, const std::string& text) {
         throw DescriptionError("--set " + text + ": no list element named '" + seg + "'");
       }
       if (last) {
-        cur[index] = value;
-        ctx.MarkOverride(cur[index], text);
+        assign(cur[index], value, seg);
         return;
       }
       YAML::Node next = cur[index];
@@ -231,8 +252,10 @@ void ApplyOverride(Context& ctx, YAML::Node& root, const std::string& text) {
       throw DescriptionError("--set " + text + ": '" + seg + "' is below a scalar value");
     }
     if (last) {
-      cur[seg] = value;
-      ctx.MarkOverride(cur[seg], text);
+      if (append && !cur[seg]) {
+        throw DescriptionError("--set " + text + ": '" + seg + "' is not a list to append to");
+      }
+      assign(cur[seg], value, seg);
       return;
     }
     if (!cur[seg]) cur[seg] = YAML::Node(YAML::NodeType::Map);

@@ -202,6 +202,24 @@ services:
   EXPECT_EQ(d.services[1].env.at("EXTRA"), "b");
 }
 
+TEST(LaunchDescription, SetAppendsToLists) {
+  const LaunchDescription d = Parse(
+      R"(services:
+  - name: a
+    command: [sh, -c]
+    cpus: [0]
+)",
+      {"services.a.command+=[echo, '${name}']", "services.a.command+=done",
+       "services.a.cpus+=[1]"});
+  EXPECT_EQ(d.services[0].command, (std::vector<std::string>{"sh", "-c", "echo", "a", "done"}));
+  EXPECT_EQ(d.services[0].cpus, (std::vector<int>{0, 1}));
+  EXPECT_THAT(
+      ErrorOf(kMinimal, {"services.a.restart+=[always]"}),
+      HasSubstr("--set services.a.restart+=[always]: 'restart' is not a list to append to"));
+  EXPECT_THAT(ErrorOf(kMinimal, {"services.a.name+=x"}), HasSubstr("'name' is not a list"));
+  EXPECT_THAT(ErrorOf(kMinimal, {"+=1"}), HasSubstr("--set +=1: expected key=value"));
+}
+
 TEST(LaunchDescription, SetErrorsNameTheOverride) {
   EXPECT_THAT(ErrorOf(kMinimal, {"services.zz.restart=always"}),
               HasSubstr("--set services.zz.restart=always: no list element named 'zz'"));

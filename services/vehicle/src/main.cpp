@@ -16,6 +16,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <utility>
 
 #include "railtwin/config/config.h"
@@ -55,6 +56,7 @@ struct Cli {
   bool lockstep_implicit_steps = true;
   double command_timeout_s = 0.0;
   std::uint32_t vehicle_id = 0;
+  std::vector<std::string> wait_readers;
 };
 
 std::string ConfigDir(int argc, char** argv) {
@@ -85,6 +87,10 @@ vs::VehicleServiceConfig LoadConfig(rt::ServiceContext& ctx, const Cli& cli,
   }
   if (ctx.cli_given("--axle-state-form")) {
     c.axle_state_form = railtwin::config::ParseSampleForm("--axle-state-form", cli.axle_state_form);
+  }
+  if (ctx.cli_given("--wait-readers")) {
+    c.wait_readers.clear();
+    for (const auto& w : cli.wait_readers) vs::AddWaitReaders(c.wait_readers, w);
   }
   c.Validate();
   return c;
@@ -151,6 +157,41 @@ class VehicleService {
     ctx_.counters().received.store(s.received);
     ctx_.counters().rejected.store(s.rejected);
     ctx_.counters().published.store(published_);
+  }
+
+  // wait_readers: every listed topic has its readers, or false (logged).
+  bool WaitForReaders() {
+    const auto deadline = Clock::now() + Seconds(cfg_.wait_readers_timeout_s);
+    for (const auto& [topic, n] : cfg_.wait_readers) {
+      const auto want = static_cast<std::size_t>(n);
+      const auto left = std::max(Clock::duration::zero(), deadline - Clock::now());
+      std::optional<bool> ok;  // empty: this vehicle does not publish the topic
+      std::size_t matched = 0;
+      auto wait = [&](const auto& pub) {
+        ok = pub.WaitForMatch(want, left);
+        matched = pub.matched();
+      };
+      if (topic == rt::topic::kAxleState && axle_pub_) wait(*axle_pub_);
+      if (topic == rt::topic::kAxleStateBatch && batch_pub_) wait(*batch_pub_);
+      if (topic == rt::topic::kVehicleState) wait(state_pub_);
+      if (topic == rt::topic::kTractionDemand && demand_pub_) wait(*demand_pub_);
+      if (!ok) {
+        rt::LogError("wait_readers: " + topic +
+                     " is not published by this vehicle (see axle_state_form, publish_demand)");
+        return false;
+      }
+      if (!*ok) {
+        rt::LogError("wait_readers: " + topic + " has " + std::to_string(matched) + " of " +
+                     std::to_string(want) + " readers after " +
+                     std::to_string(cfg_.wait_readers_timeout_s) + " s");
+        return false;
+      }
+    }
+    if (!cfg_.wait_readers.empty()) {
+      rt::LogInfo("readers matched (wait_readers)");
+      std::this_thread::sleep_for(Seconds(cfg_.wait_readers_settle_s));
+    }
+    return true;
   }
 
   // Outputs at the current time, tagged with step k.
@@ -235,6 +276,7 @@ class VehicleService {
       rt::LogError("participants did not match the axle-state, torque-command and demand topics");
       return rt::kExitTimeout;
     }
+    if (!WaitForReaders()) return rt::kExitTimeout;
     rt::LogInfo("participants joined: " + Names(cfg_.participants) +
                 (master.implicit_steps() ? " (implicit steps)" : ""));
     start_ = Clock::now();
@@ -286,6 +328,7 @@ class VehicleService {
   // Wall-clock paced at `rate` x real time with the latest command of each axle, through the
   // command watchdog (command_timeout_s).
   int RunFreeRunning() {
+    if (!WaitForReaders()) return rt::kExitTimeout;
     const auto period = Seconds(cfg_.step_s / cfg_.rate);
     start_ = Clock::now();
     auto next = start_;
@@ -322,6 +365,7 @@ class VehicleService {
       if (!ctx_.SleepUntil(next)) break;
     }
     if (!ctx_.stop_requested()) Publish(msg::kFreeRunning);
+    AwaitDelivery();
     return rt::kExitOk;
   }
 
@@ -331,6 +375,7 @@ class VehicleService {
     const auto limit = std::chrono::seconds(2);
     if (batch_pub_) batch_pub_->WaitForAcknowledgments(limit);
     if (axle_pub_) axle_pub_->WaitForAcknowledgments(limit);
+    if (demand_pub_) demand_pub_->WaitForAcknowledgments(limit);
     state_pub_.WaitForAcknowledgments(limit);
   }
 
@@ -399,6 +444,9 @@ int main(int argc, char** argv) {
     app.add_option("--axle-state-form", cli.axle_state_form,
                    "per_axle: AxleState per axle | batch: one AxleStateBatch per step (YAML "
                    "axle_state_form)");
+    app.add_option("--wait-readers", cli.wait_readers,
+                   "before the first step, wait for N matched readers of TOPIC (TOPIC=N, "
+                   "repeatable; YAML wait_readers)");
     app.add_option("--lockstep-implicit-steps", cli.lockstep_implicit_steps,
                    "lock-step: allow steps without grant and done messages: true | false (YAML "
                    "lockstep_implicit_steps)");

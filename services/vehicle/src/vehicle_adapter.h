@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -65,8 +66,26 @@ struct VehicleServiceConfig {
   /// (CommandWatchdog); 0: hold the last command however old. >= 0.
   double command_timeout_s = 0.5;
   double command_timeout_ramp_Nmps = 20000.0;  ///< that ramp's rate [N m/s] at the wheelset, > 0
+  /// Before the first step, wait until each listed topic this vehicle publishes
+  /// (railtwin/axle_state, railtwin/axle_state_batch, railtwin/vehicle_state,
+  /// railtwin/traction_demand) has at least this many matched readers [-], >= 1: a recorder or
+  /// monitor then sees the run from its start. Lock-step participants are waited for anyway.
+  std::map<std::string, int> wait_readers;
+  double wait_readers_timeout_s = 10.0;  ///< limit of that wait [s], > 0
+  /// ... then this long [s], >= 0: a reader may match the writer later than the writer matched
+  /// it (DDS reports only the writer's side), and a volatile reader drops what comes before.
+  double wait_readers_settle_s = 0.2;
   void Validate() const;  ///< throws std::invalid_argument naming field and value
 };
+
+/// The topics a vehicle publishes, for wait_readers.
+inline constexpr std::array<std::string_view, 4> kVehicleOutputTopics = {
+    "railtwin/axle_state", "railtwin/axle_state_batch", "railtwin/vehicle_state",
+    "railtwin/traction_demand"};
+
+/// "TOPIC=N" (the --wait-readers form) into wait_readers; throws std::invalid_argument naming
+/// the text.
+void AddWaitReaders(std::map<std::string, int>& wait_readers, const std::string& topic_eq_count);
 
 /// Reads the keys above (and the runtime's keys, service.h) from a YAML map; unknown keys,
 /// wrong types and invalid values throw std::invalid_argument naming the key. A null node gives

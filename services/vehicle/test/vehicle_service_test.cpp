@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <string>
@@ -20,6 +21,7 @@
 #include "railtwin/runtime/batched_input.h"
 #include "railtwin/runtime/lockstep.h"
 #include "railtwin/runtime/pubsub.h"
+#include "railtwin/runtime/topics.h"
 #include "railtwin/vehicle/sensors.h"
 #include "railtwin/vehicle/simulator.h"
 #include "reference_twin.h"
@@ -268,6 +270,16 @@ TEST_P(LockstepWithTraction, IsBitIdenticalToTheInProcessLoop) {
   }
   vehicle_args.insert(vehicle_args.end(), {c.axle_state_form, "--domain", std::to_string(domain),
                                            "--vehicle", std::to_string(kVehicle)});
+  // This process reads the axle states and the demand besides traction: the vehicle waits for
+  // its writers to match both readers, as this process waits for its readers below, so that no
+  // sample of step 0 on falls into the match of either side.
+  const std::string axle_topic(std::string(c.axle_state_form) == "batch"
+                                   ? rt::topic::kAxleStateBatch
+                                   : rt::topic::kAxleState);
+  for (const std::string& a : {std::string("--wait-readers"), axle_topic + "=2",
+                               std::string(rt::topic::kTractionDemand) + "=2"}) {
+    vehicle_args.push_back(a);
+  }
   rt::ChildProcess vehicle(vehicle_args, vo);
   rt::ChildProcess::Options to;
   to.stderr_path = dir.File("traction.err");
@@ -279,6 +291,7 @@ TEST_P(LockstepWithTraction, IsBitIdenticalToTheInProcessLoop) {
   // Matched before traction starts (the vehicle steps once traction joined): as a plain
   // subscriber this process then sees every step's states.
   ASSERT_TRUE(axle_sub.WaitForMatch(1, 10s)) << log();
+  ASSERT_TRUE(demand_sub.WaitForMatch(1, 10s)) << log();
   rt::ChildProcess traction(
       {RAILTWIN_TRACTION_EXE, "--config", traction_config, "--mode", "lockstep",
        "--lockstep-wait-demand", "true", "--command-form", c.command_form, "--domain",
@@ -354,7 +367,7 @@ TEST_P(LockstepWithTraction, IsBitIdenticalToTheInProcessLoop) {
   // each starting where the one before ends.
   const auto demands = demand_sub.TakeAll();
   ASSERT_FALSE(demands.empty());
-  EXPECT_LT(demands.front().step_index(), kSteps / 4);
+  EXPECT_EQ(demands.front().step_index(), 0);
   for (std::size_t i = 1; i < demands.size(); ++i) {
     ASSERT_EQ(demands[i].step_index(),
               demands[i - 1].step_index() + std::int64_t{demands[i - 1].hold_steps()} + 1)
@@ -386,10 +399,12 @@ TEST(VehicleService, FreeRunningPublishesPacedSamplesAndEnds) {
   po.stderr_path = dir.File("vehicle.err");
   po.stdout_path = dir.File("vehicle.out");
   // 0.8 s of simulated time at 2x real time: 0.4 s wall.
-  rt::ChildProcess proc({RAILTWIN_VEHICLE_EXE, "--scenario", RAILTWIN_VEHICLE_SCENARIO, "--mode",
-                         "free_running", "--rate", "2", "--duration", "0.8", "--domain",
-                         std::to_string(domain), "--vehicle-id", std::to_string(kVehicle)},
-                        po);
+  // The vehicle waits for this reader (wait_readers): the samples begin with the run.
+  rt::ChildProcess proc(
+      {RAILTWIN_VEHICLE_EXE, "--scenario", RAILTWIN_VEHICLE_SCENARIO, "--mode", "free_running",
+       "--rate", "2", "--duration", "0.8", "--domain", std::to_string(domain), "--vehicle-id",
+       std::to_string(kVehicle), "--wait-readers", "railtwin/axle_state=1"},
+      po);
   const auto log = [&] {
     return rt::ReadTextFile(po.stderr_path) + rt::ReadTextFile(po.stdout_path);
   };
@@ -403,12 +418,15 @@ TEST(VehicleService, FreeRunningPublishesPacedSamplesAndEnds) {
   const auto pos = l.find("wall time ");
   ASSERT_NE(pos, std::string::npos);
   EXPECT_GE(std::stod(l.substr(pos + 10)), 0.8 / 2 * 0.95);
-  // Samples after matching: untagged, per axle in time order, 1 ms apart in simulated time.
+  // Every sample from the first on: untagged, per axle in time order, 1 ms apart in simulated
+  // time.
   std::map<int, std::vector<msg::AxleState>> per_axle;
   for (const auto& s : axle_sub.TakeAll()) per_axle[s.axle_index()].push_back(s);
   ASSERT_EQ(per_axle.size(), 4u);
   for (const auto& [axle, samples] : per_axle) {
-    ASSERT_GT(samples.size(), 10u) << "axle " << axle;
+    // 800 steps and the final state (the vehicle waits for its readers' acknowledgments).
+    ASSERT_EQ(samples.size(), 801u) << "axle " << axle;
+    EXPECT_EQ(samples.front().time_s(), 0.0) << "axle " << axle;
     for (std::size_t i = 1; i < samples.size(); ++i) {
       EXPECT_EQ(samples[i].step_index(), msg::kFreeRunning);
       EXPECT_EQ(samples[i].sequence_number(), samples[i - 1].sequence_number() + 1);
@@ -510,6 +528,27 @@ TEST(VehicleService, BadTorqueCommandsAreRejectedCountedAndNeverReachTheModel) {
   }
   EXPECT_GT(checked, 1000u);
   EXPECT_EQ(proc.Stop(), 0) << log();
+}
+
+TEST(VehicleService, ReadersThatNeverComeEndTheRunWithATimeout) {
+  dds_test::TempDir dir;
+  const std::string config = dir.File("vehicle.yaml");
+  {
+    std::ofstream f(config);
+    f << "wait_readers: {railtwin/vehicle_state: 1}\nwait_readers_timeout_s: 0.3\n";
+  }
+  rt::ChildProcess::Options po;
+  po.stderr_path = dir.File("vehicle.err");
+  rt::ChildProcess proc({RAILTWIN_VEHICLE_EXE, "--config", config, "--scenario",
+                         RAILTWIN_VEHICLE_SCENARIO, "--mode", "free_running", "--domain", "82"},
+                        po);
+  const auto code = proc.Wait(10000ms);
+  ASSERT_TRUE(code.has_value());
+  EXPECT_EQ(*code, 4) << rt::ReadTextFile(po.stderr_path);
+  EXPECT_NE(rt::ReadTextFile(po.stderr_path)
+                .find("wait_readers: railtwin/vehicle_state has 0 of 1 readers after 0.3"),
+            std::string::npos)
+      << rt::ReadTextFile(po.stderr_path);
 }
 
 TEST(VehicleService, MissingScenarioIsAUsageError) {
