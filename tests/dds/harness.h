@@ -9,6 +9,7 @@
 #include <chrono>
 
 #include <filesystem>
+#include <optional>
 #include <set>
 #include <string>
 #include <thread>
@@ -55,8 +56,24 @@ void Fill(T& value, int& counter) {
   }
 }
 
-// Files in /dev/shm that Fast DDS created since `since` and no live process maps: one look.
-inline std::vector<std::string> UnmappedShmFiles(std::filesystem::file_time_type since) {
+// True for a Fast DDS port queue ("fastrtps_port<N>", with its companions) of a port that is
+// not one of domain `domain`'s (7400 + 250 domain ... + 249, the RTPS port mapping): it belongs
+// to another test running at the same time, whose processes may be killed on purpose.
+inline bool PortOfAnotherDomain(const std::string& name, int domain) {
+  const std::string prefix = "fastrtps_port";
+  const auto at = name.find(prefix);
+  if (at == std::string::npos) return false;
+  const std::string digits = name.substr(at + prefix.size(), 5);
+  if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) return false;
+  const int port = std::stoi(digits);
+  const int first = 7400 + 250 * domain;
+  return port < first || port >= first + 250;
+}
+
+// Files in /dev/shm that Fast DDS created since `since` and no live process maps (port files
+// of domain `domain` only, if given): one look.
+inline std::vector<std::string> UnmappedShmFiles(std::filesystem::file_time_type since,
+                                                 std::optional<int> domain = std::nullopt) {
   namespace fs = std::filesystem;
   std::set<std::string> mapped;
   for (const auto& proc : fs::directory_iterator("/proc")) {
@@ -73,6 +90,7 @@ inline std::vector<std::string> UnmappedShmFiles(std::filesystem::file_time_type
   for (const auto& f : fs::directory_iterator("/dev/shm", ec)) {
     const std::string name = f.path().filename().string();
     if (name.find("fastrtps_") == std::string::npos) continue;
+    if (domain && PortOfAnotherDomain(name, *domain)) continue;
     if (fs::last_write_time(f.path(), ec) < since) continue;
     // The zero-size lock companions (_el, _sl) and semaphores are never mapped: judge them by
     // their segment or port file.
@@ -93,14 +111,15 @@ inline std::vector<std::string> UnmappedShmFiles(std::filesystem::file_time_type
 // files unmapped at the first look that stay unmapped for `settle`. Processes of tests running
 // at the same time create files just before they map them and unmap them just before they
 // remove them; such files become mapped or vanish within the settling time, leaks do not.
+// With `domain`, port files of other domains are not judged (PortOfAnotherDomain).
 inline std::vector<std::string> LeakedShmFiles(
-    std::filesystem::file_time_type since,
+    std::filesystem::file_time_type since, std::optional<int> domain = std::nullopt,
     std::chrono::milliseconds settle = std::chrono::milliseconds(3000)) {
-  std::vector<std::string> leaked = UnmappedShmFiles(since);
+  std::vector<std::string> leaked = UnmappedShmFiles(since, domain);
   const auto until = std::chrono::steady_clock::now() + settle;
   while (!leaked.empty() && std::chrono::steady_clock::now() < until) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    const std::vector<std::string> now = UnmappedShmFiles(since);
+    const std::vector<std::string> now = UnmappedShmFiles(since, domain);
     std::vector<std::string> still;
     for (const auto& f : leaked) {
       if (std::find(now.begin(), now.end(), f) != now.end()) still.push_back(f);

@@ -57,7 +57,7 @@ class DdsTest : public ::testing::Test {
   void SetUp() override { start_ = std::filesystem::file_time_type::clock::now() - 1s; }
   // Every child has exited and this process's participants are gone: nothing may be left in
   // /dev/shm that no live process maps.
-  void ExpectNoShmLeftovers() { EXPECT_THAT(LeakedShmFiles(start_), IsEmpty()); }
+  void ExpectNoShmLeftovers(int domain) { EXPECT_THAT(LeakedShmFiles(start_, domain), IsEmpty()); }
 
   TempDir tmp_;
   std::filesystem::file_time_type start_;
@@ -102,7 +102,7 @@ TEST_F(DdsTest, EveryTopicTypeRoundTripsThroughRelayProcessWithAllFields) {
     EXPECT_GT(counter, 100);  // all fields of all nine types were filled
     EXPECT_EQ(relay.Stop(), 0);
   }
-  ExpectNoShmLeftovers();
+  ExpectNoShmLeftovers(domain);
 }
 
 msg::AdhesionEstimate Estimate(std::uint16_t axle, std::uint64_t seq) {
@@ -148,7 +148,7 @@ TEST_F(DdsTest, LateJoiningMonitorProcessReceivesOnlyTheLatestEstimatePerInstanc
     }
     EXPECT_THAT(axles, ElementsAre(0, 2));
   }
-  ExpectNoShmLeftovers();
+  ExpectNoShmLeftovers(domain);
 }
 
 // Implicit steps: whether the plant allows them and whether the controller offers them; the
@@ -196,25 +196,25 @@ void RunLockstep(const TempDir& tmp, int domain, int jitter_us, ImplicitSteps im
 
 TEST_F(DdsTest, LockstepRunOfTwoProcessesIsBitIdenticalToInProcessRun) {
   RunLockstep(tmp_, TestDomain(3), 0);
-  ExpectNoShmLeftovers();
+  ExpectNoShmLeftovers(TestDomain(3));
 }
 
 TEST_F(DdsTest, LockstepRunIsBitIdenticalUnderRandomDelaysAndReordering) {
   RunLockstep(tmp_, TestDomain(4), 200);
-  ExpectNoShmLeftovers();
+  ExpectNoShmLeftovers(TestDomain(4));
 }
 
 // Implicit steps (no grant after step 0, no per-step done): the same trajectory bit for bit,
 // under random delays and reordering; and the explicit protocol when only one side wants them.
 TEST_F(DdsTest, LockstepRunWithImplicitStepsIsBitIdenticalUnderRandomDelaysAndReordering) {
   RunLockstep(tmp_, TestDomain(32), 200, {.plant = true, .controller = true});
-  ExpectNoShmLeftovers();
+  ExpectNoShmLeftovers(TestDomain(32));
 }
 
 TEST_F(DdsTest, LockstepRunFallsBackToExplicitStepsUnlessBothSidesWantImplicitOnes) {
   RunLockstep(tmp_, TestDomain(33), 0, {.plant = true, .controller = false});
   RunLockstep(tmp_, TestDomain(33), 0, {.plant = false, .controller = true});
-  ExpectNoShmLeftovers();
+  ExpectNoShmLeftovers(TestDomain(33));
 }
 
 TEST_F(DdsTest, LockstepMasterTimesOutWhenARegisteredParticipantIsMissing) {
@@ -229,7 +229,7 @@ TEST_F(DdsTest, LockstepMasterTimesOutWhenARegisteredParticipantIsMissing) {
     EXPECT_FALSE(std::filesystem::exists(tmp_.File("t.txt")));
     EXPECT_EQ(controller.Wait(10s), std::optional<int>(4));  // never granted a step
   }
-  ExpectNoShmLeftovers();
+  ExpectNoShmLeftovers(domain);
 }
 
 TEST_F(DdsTest, MonitorFiltersVehicleAndAxleAndPrintsCsv) {
@@ -270,7 +270,7 @@ TEST_F(DdsTest, MonitorFiltersVehicleAndAxleAndPrintsCsv) {
     }
     EXPECT_NE(lines[3].find(",24.0,"), std::string::npos) << lines[3];  // 10*2 + 3 + 0.5*2
   }
-  ExpectNoShmLeftovers();
+  ExpectNoShmLeftovers(domain);
 }
 
 TEST_F(DdsTest, MonitorExitsWithTimeoutCodeWhenTooFewSamplesArrive) {
@@ -325,7 +325,7 @@ TEST_F(DdsTest, ServiceTakesYamlConfigHeartbeatsCountTrafficAndSigtermStopsItOve
     }
     EXPECT_TRUE(stopping);
   }
-  ExpectNoShmLeftovers();
+  ExpectNoShmLeftovers(domain);
 }
 
 }  // namespace

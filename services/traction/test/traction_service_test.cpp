@@ -332,7 +332,8 @@ void RunLockstep(int test_number, bool tagged_demand) {
   EXPECT_GT(final_torque, 0.5 * kAxleTorque_Nm);
   EXPECT_LT(final_torque, 1.01 * kAxleTorque_Nm);
   const auto code = proc.Wait(std::chrono::milliseconds(10000));
-  ASSERT_TRUE(code.has_value()) << "service did not end after Finish";
+  ASSERT_TRUE(code.has_value()) << "service did not end after Finish\n"
+                                << rt::ReadTextFile(po.stderr_path);
   EXPECT_EQ(*code, 0) << rt::ReadTextFile(po.stderr_path);
 }
 
