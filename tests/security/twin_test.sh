@@ -30,13 +30,13 @@ run() {
     tail -n 30 "$work/$name.log" >&2
     exit 1
   fi
-  grep -o 'summary: steps [0-9]*.*' "$work/$name.log" | sed 's/wall time [^,]*, real-time factor [^,]*, //'
+  grep -o 'summary: steps [0-9]*.*' "$work/$name.log" | sed -e 's/wall time [^,]*, real-time factor [^,]*, //' -e 's/; lock-step wall time: .*//'
 }
 plain=$(run plain "$src/deploy/qos/railtwin_qos.xml")
 secured=$(run secured "$work/sec/\${name}.xml")
 echo "plain:   $plain"
 echo "secured: $secured"
-grep -h 'summary:' "$work/plain.log" "$work/secured.log" | sed 's/.*wall time/wall time/'
+grep -h 'summary:' "$work/plain.log" "$work/secured.log" | sed 's/.*\(wall time [0-9.]* s, real-time factor [0-9.]*\).*/\1/'
 if grep -q 'SECURITY' "$work/secured.log"; then
   echo "FAIL: security errors in the secured run:" >&2
   grep 'SECURITY' "$work/secured.log" | head -n 5 >&2

@@ -276,7 +276,10 @@ class VehicleService {
       rt::LogError("participants did not match the axle-state, torque-command and demand topics");
       return rt::kExitTimeout;
     }
-    if (!WaitForReaders()) return rt::kExitTimeout;
+    if (!WaitForReaders()) {
+      master.Finish(0, plant_.Time());  // the participants stop instead of timing out
+      return rt::kExitTimeout;
+    }
     rt::LogInfo("participants joined: " + Names(cfg_.participants) +
                 (master.implicit_steps() ? " (implicit steps)" : ""));
     start_ = Clock::now();
