@@ -24,6 +24,16 @@ msg::AxleState Axle(std::uint16_t axle, double t, double omega, double torque = 
   return s;
 }
 
+// The message of the exception that parsing and validating `yaml` throws.
+std::string ConfigError(const char* yaml) {
+  try {
+    ParseEstimatorConfig(YAML::Load(yaml)).Validate();
+  } catch (const std::invalid_argument& e) {
+    return std::string(e.what());
+  }
+  return std::string("no exception");
+}
+
 TEST(EstimatorConfig, DefaultsAreTheRe460AndValid) {
   const EstimatorServiceConfig c = ParseEstimatorConfig(YAML::Node());
   EXPECT_EQ(c.vehicle.name, "re460");
@@ -68,20 +78,12 @@ max_vehicles: 8
   EXPECT_EQ(c.max_vehicles, 8u);
   EXPECT_NO_THROW(c.Validate());
 
-  auto message = [](const char* yaml) {
-    try {
-      ParseEstimatorConfig(YAML::Load(yaml)).Validate();
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string("no exception");
-  };
-  EXPECT_NE(message("publish_period: 1").find("publish_period"), std::string::npos);
-  EXPECT_NE(message("publish_period_s: -1").find("publish_period_s"), std::string::npos);
-  EXPECT_NE(message("max_vehicles: 0").find("max_vehicles"), std::string::npos);
-  EXPECT_NE(message("axle_count: 9").find("axle_count"), std::string::npos);
-  EXPECT_NE(message("torque_noise_Nm: lots").find("torque_noise_Nm"), std::string::npos);
-  EXPECT_NE(message("vehicle_preset: tgv").find("tgv"), std::string::npos);
+  EXPECT_NE(ConfigError("publish_period: 1").find("publish_period"), std::string::npos);
+  EXPECT_NE(ConfigError("publish_period_s: -1").find("publish_period_s"), std::string::npos);
+  EXPECT_NE(ConfigError("max_vehicles: 0").find("max_vehicles"), std::string::npos);
+  EXPECT_NE(ConfigError("axle_count: 9").find("axle_count"), std::string::npos);
+  EXPECT_NE(ConfigError("torque_noise_Nm: lots").find("torque_noise_Nm"), std::string::npos);
+  EXPECT_NE(ConfigError("vehicle_preset: tgv").find("tgv"), std::string::npos);
 }
 
 // Every tuning field of railtwin::estimator::EstimatorConfig is a key of its own name.
@@ -116,22 +118,14 @@ bands: {good: 0.25, poor: 0.0}
   EXPECT_DOUBLE_EQ(e.bands[0].mu_max_min, 0.25);
   EXPECT_NO_THROW(c.Validate());
 
-  auto message = [](const char* yaml) {
-    try {
-      ParseEstimatorConfig(YAML::Load(yaml)).Validate();
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string("no exception");
-  };
-  EXPECT_NE(message("min_creep_sweep: -1").find("min_creep_sweep"), std::string::npos);
-  EXPECT_NE(message("change_detect_rejects: many").find("change_detect_rejects"),
+  EXPECT_NE(ConfigError("min_creep_sweep: -1").find("min_creep_sweep"), std::string::npos);
+  EXPECT_NE(ConfigError("change_detect_rejects: many").find("change_detect_rejects"),
             std::string::npos);
-  EXPECT_NE(message("prior: {mu: 0.3}").find("prior.mu"), std::string::npos);
-  EXPECT_NE(message("prior: {kA: 0.2, kS: 0.3}").find("kS"), std::string::npos);
-  EXPECT_NE(message("prior: 0.3").find("prior"), std::string::npos);
-  EXPECT_NE(message("bands: [dry]").find("bands"), std::string::npos);
-  EXPECT_NE(message("bands: {dry: -0.1}").find("bands"), std::string::npos);
+  EXPECT_NE(ConfigError("prior: {mu: 0.3}").find("prior.mu"), std::string::npos);
+  EXPECT_NE(ConfigError("prior: {kA: 0.2, kS: 0.3}").find("kS"), std::string::npos);
+  EXPECT_NE(ConfigError("prior: 0.3").find("prior"), std::string::npos);
+  EXPECT_NE(ConfigError("bands: [dry]").find("bands"), std::string::npos);
+  EXPECT_NE(ConfigError("bands: {dry: -0.1}").find("bands"), std::string::npos);
 }
 
 TEST(EstimatorConfig, PresetOverrideComesFirstAndYamlKeysStillApply) {
