@@ -2,6 +2,7 @@
 // bare Fast DDS, without railtwin's runtime: the floor under a lock-step exchange. This process
 // sends, a child process of the same program returns each sample, this process waits for it.
 //   railtwin-dds-pingpong [--samples 5000] [--transport shm|udp] [--handover inbox|listener]
+//                         [--reliability reliable|best_effort]
 // --handover inbox: the child's reader callback hands the sample to its main thread, which
 // sends it back (what every railtwin service does); listener: the callback sends it back itself.
 // This process always takes the reply through an inbox. Prints p50, p90, p99 and the mean.
@@ -73,11 +74,12 @@ class Inbox : public fdds::DataReaderListener {
 };
 
 // One participant with a writer on `out` and a reader on `in` (RELIABLE, KEEP_LAST 512, data
-// sharing off: the QoS of railtwin's sensor class).
+// sharing off: the QoS of railtwin's sensor class; or BEST_EFFORT, which shows what the reliable
+// protocol's bookkeeping costs per sample).
 class Endpoint {
  public:
   Endpoint(int domain, const std::string& transport, const std::string& out, const std::string& in,
-           bool echo_from_callback) {
+           bool echo_from_callback, bool reliable) {
     fdds::DomainParticipantQos pq;
     pq.transport().use_builtin_transports = false;
     if (transport == "shm") {
@@ -95,15 +97,19 @@ class Endpoint {
     auto* to = participant_->create_topic(out, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     auto* from = participant_->create_topic(in, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
-    wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    wq.reliability().kind =
+        reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
     wq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
     wq.history().depth = 512;
     wq.data_sharing().off();
+
     fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
-    rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    rq.reliability().kind =
+        reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
     rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
     rq.history().depth = 512;
     rq.data_sharing().off();
+
     writer_ =
         participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT)->create_datawriter(to, wq);
     inbox_ = std::make_unique<Inbox>(echo_from_callback ? writer_ : nullptr);
@@ -164,6 +170,7 @@ int main(int argc, char** argv) {
   int domain = 97;
   std::string transport = "shm";
   std::string handover = "inbox";
+  std::string reliability = "reliable";
   bool pong = false;
   app.add_option("--samples", samples, "round trips measured (after 500 warm-up ones)")
       ->check(CLI::PositiveNumber);
@@ -171,6 +178,8 @@ int main(int argc, char** argv) {
   app.add_option("--transport", transport, "shm | udp")->check(CLI::IsMember({"shm", "udp"}));
   app.add_option("--handover", handover, "the echoing side: inbox | listener")
       ->check(CLI::IsMember({"inbox", "listener"}));
+  app.add_option("--reliability", reliability, "reliable | best_effort")
+      ->check(CLI::IsMember({"reliable", "best_effort"}));
   app.add_flag("--pong", pong, "be the echoing side (started by the measuring side)");
   CLI11_PARSE(app, argc, argv);
   constexpr int kWarmUp = 500;
@@ -178,7 +187,8 @@ int main(int argc, char** argv) {
   try {
     if (pong) {
       // Echoes until the measuring process is gone.
-      Endpoint e(domain, transport, "pingpong/back", "pingpong/out", handover == "listener");
+      Endpoint e(domain, transport, "pingpong/back", "pingpong/out", handover == "listener",
+                 reliability == "reliable");
       if (!e.WaitForMatch(20s)) return 4;
       while (e.PeerPresent()) {
         if (handover == "listener") {
@@ -190,10 +200,12 @@ int main(int argc, char** argv) {
       return 0;
     }
     railtwin::runtime::ChildProcess peer({argv[0], "--pong", "--domain", std::to_string(domain),
-                                          "--transport", transport, "--handover", handover});
+                                          "--transport", transport, "--handover", handover,
+                                          "--reliability", reliability});
     std::vector<double> rtt_us;
     {
-      Endpoint e(domain, transport, "pingpong/out", "pingpong/back", false);
+      Endpoint e(domain, transport, "pingpong/out", "pingpong/back", false,
+                 reliability == "reliable");
       if (!e.WaitForMatch(20s)) {
         std::fprintf(stderr, "railtwin-dds-pingpong: the echoing process did not match\n");
         return 4;
@@ -221,9 +233,9 @@ int main(int argc, char** argv) {
     for (double v : rtt_us) sum += v;
     std::sort(rtt_us.begin(), rtt_us.end());
     std::printf(
-        "round trip (%d samples, transport %s, echo by %s): p50 %.1f us, p90 %.1f us, p99 %.1f "
+        "round trip (%d samples, transport %s, %s, echo by %s): p50 %.1f us, p90 %.1f us, p99 %.1f "
         "us, mean %.1f us\n",
-        samples, transport.c_str(), handover.c_str(), Percentile(rtt_us, 0.5),
+        samples, transport.c_str(), reliability.c_str(), handover.c_str(), Percentile(rtt_us, 0.5),
         Percentile(rtt_us, 0.9), Percentile(rtt_us, 0.99), sum / static_cast<double>(samples));
     return peer.Wait(std::chrono::milliseconds(10000)) == 0 ? 0 : 1;
   } catch (const std::exception& ex) {
