@@ -22,14 +22,24 @@ services:
     # the vehicle's CPU and works while the vehicle waits. CPUs this machine lacks are left out
     # (docs/launch.md).
     cpus: [0]
+    # Real-time FIFO scheduling for all three: a thread woken by a write (the DDS event and
+    # receive threads) then waits until the writer blocks instead of preempting it (median 7.4x
+    # against 6.0x, docs/benchmarks.md). Without CAP_SYS_NICE the launcher says so and the
+    # services run with the normal policy.
+    cpu_scheduling_policy: fifo
+    cpu_scheduling_priority: 10
 
   - name: traction
     command: [railtwin-traction, --domain, "${domain_id}", --mode, lockstep,
               --lockstep-wait-demand, "true", --command-form, batch]
     config: config/traction.yaml
     cpus: [1]
+    cpu_scheduling_policy: fifo
+    cpu_scheduling_priority: 10
 
   - name: estimator
     command: [railtwin-estimator, --domain, "${domain_id}"]
     config: config/estimator.yaml
     cpus: [0]
+    cpu_scheduling_policy: fifo
+    cpu_scheduling_priority: 10

@@ -36,7 +36,7 @@ plain=$(run plain "$src/deploy/qos/railtwin_qos.xml")
 secured=$(run secured "$work/sec/\${name}.xml")
 echo "plain:   $plain"
 echo "secured: $secured"
-grep -h 'summary:' "$work/plain.log" "$work/secured.log" | sed 's/.*\(wall time [0-9.]* s, real-time factor [0-9.]*\).*/\1/'
+grep -h 'summary:' "$work/plain.log" "$work/secured.log" | sed 's/.*\(wall time [^,]*, real-time factor [^,]*\).*/\1/'
 if grep -q 'SECURITY' "$work/secured.log"; then
   echo "FAIL: security errors in the secured run:" >&2
   grep 'SECURITY' "$work/secured.log" | head -n 5 >&2

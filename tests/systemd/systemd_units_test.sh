@@ -14,7 +14,8 @@
 # operator does: install-host.sh HOST --bin-dir BUILD (root /: systemd-sysusers, daemon-reload,
 # systemctl enable), the domain set to D in /etc/railtwin/host.env. Then:
 #   - systemctl start railtwin.target on each host (servers first): every instance of
-#     HOST/units active, running as user railtwin, none restarted;
+#     HOST/units active, running as user railtwin, none restarted; where SCHED_FIFO is allowed,
+#     railtwin-vehicle@loco1 with a CPUAffinity/CPUSchedulingPolicy drop-in runs pinned, FIFO;
 #   - on the control centre railtwin-monitor (site QoS file, --interface 10.20.0.20, --count)
 #     receives axle states and torque commands from the locomotive and adhesion estimates from
 #     the depot; the journal of railtwin-monitor@heartbeat holds the heartbeats of vehicle,
@@ -274,6 +275,16 @@ done
 # The site's vehicle runs twin-demo.yaml, 32 s of simulated time, then exits 0 and stays stopped
 # (Restart=on-failure). Longer than this test, through the instance's options file.
 inside onboard-loco1 sh -c 'echo "RAILTWIN_ARGS=\"--duration 900\"" > /etc/railtwin/vehicle/loco1.env'
+# The vehicle runs pinned and real-time through the drop-in of docs/deployment.md (the units'
+# sandboxing, RestrictRealtime included, unchanged), where this machine allows SCHED_FIFO.
+realtime=false
+if chrt -f 1 true 2> /dev/null; then
+  realtime=true
+  inside onboard-loco1 sh -c 'mkdir -p /etc/systemd/system/railtwin-vehicle@loco1.service.d &&
+    printf "[Service]\nCPUAffinity=0\nCPUSchedulingPolicy=fifo\nCPUSchedulingPriority=10\n" \
+      > /etc/systemd/system/railtwin-vehicle@loco1.service.d/realtime.conf &&
+    systemctl daemon-reload'
+fi
 
 # wait_active HOST TIMEOUT UNIT...: every UNIT active and running.
 wait_active() {
@@ -298,6 +309,14 @@ for h in "${hosts[@]}"; do
   done
   echo "$h: systemctl start railtwin.target: ${units[$h]}active, as user railtwin"
 done
+if [[ $realtime == true ]]; then
+  pid="$(show onboard-loco1 railtwin-vehicle@loco1 MainPID)"
+  sched="$(inside onboard-loco1 awk '{print $41, $40}' "/proc/$pid/stat")"
+  cpus="$(inside onboard-loco1 awk '/^Cpus_allowed_list/ {print $2}' "/proc/$pid/status")"
+  [[ "$sched/$cpus" == "1 10/0" ]] ||
+    fail "railtwin-vehicle@loco1 with the real-time drop-in: policy and priority '$sched', CPUs '$cpus'"
+  echo "onboard-loco1: railtwin-vehicle@loco1 runs SCHED_FIFO 10 on CPU 0 (drop-in)"
+fi
 # The command line of the units: host.env and the instance's .env options appended.
 args="$(inside onboard-loco1 ps -o args= -p "$(show onboard-loco1 railtwin-vehicle@loco1 MainPID)")"
 [[ "$args" == "/usr/local/bin/railtwin-vehicle --config /etc/railtwin/vehicle/loco1.yaml --interface ${addr[onboard-loco1]} --domain $domain --duration 900" ]] ||

@@ -272,6 +272,16 @@ RestartPolicy ParsePolicy(const Context& ctx, const YAML::Node& node, const std:
   ctx.Fail(node, key, "must be one of never, on-failure, always");
 }
 
+SchedulingPolicy ParseScheduling(const Context& ctx, const YAML::Node& node,
+                                 const std::string& key) {
+  const std::string s = GetString(ctx, node, key);
+  for (auto p : {SchedulingPolicy::kOther, SchedulingPolicy::kBatch, SchedulingPolicy::kIdle,
+                 SchedulingPolicy::kFifo, SchedulingPolicy::kRoundRobin}) {
+    if (s == ToString(p)) return p;
+  }
+  ctx.FailValue(node, key, "must be one of other, batch, idle, fifo, rr", s);
+}
+
 void CheckStartOrder(const Context& ctx, const LaunchDescription& d,
                      const std::vector<YAML::Node>& entries) {
   for (std::size_t i = 0; i < d.services.size(); ++i) {
@@ -319,6 +329,22 @@ const char* ToString(RestartPolicy policy) {
       return "on-failure";
     case RestartPolicy::kAlways:
       return "always";
+  }
+  return "?";
+}
+
+const char* ToString(SchedulingPolicy policy) {
+  switch (policy) {
+    case SchedulingPolicy::kOther:
+      return "other";
+    case SchedulingPolicy::kBatch:
+      return "batch";
+    case SchedulingPolicy::kIdle:
+      return "idle";
+    case SchedulingPolicy::kFifo:
+      return "fifo";
+    case SchedulingPolicy::kRoundRobin:
+      return "rr";
   }
   return "?";
 }
@@ -467,7 +493,7 @@ LaunchDescription ParseDescription(const std::string& yaml_text, const std::stri
     CheckKeys(ctx, s, key,
               {"name", "command", "config", "env", "restart", "max_restarts", "restart_backoff_s",
                "restart_backoff_max_s", "start_after", "ready_delay_s", "required", "exit_ends_run",
-               "cpus"});
+               "cpus", "cpu_scheduling_policy", "cpu_scheduling_priority"});
     ServiceSpec spec;
     spec.line = s.Mark().is_null() ? 0 : s.Mark().line + 1;
     if (!s["name"]) ctx.Fail(s, key + ".name", "missing");
@@ -580,6 +606,27 @@ LaunchDescription ParseDescription(const std::string& yaml_text, const std::stri
         }
         spec.cpus.push_back(cpu);
       }
+    }
+    if (s["cpu_scheduling_policy"]) {
+      spec.cpu_scheduling_policy =
+          ParseScheduling(ctx, s["cpu_scheduling_policy"], key + ".cpu_scheduling_policy");
+    }
+    const bool realtime = spec.cpu_scheduling_policy == SchedulingPolicy::kFifo ||
+                          spec.cpu_scheduling_policy == SchedulingPolicy::kRoundRobin;
+    const std::string priority_key = key + ".cpu_scheduling_priority";
+    // Empty counts as absent, so that `--set services.X.cpu_scheduling_priority=` removes it.
+    const YAML::Node p = s["cpu_scheduling_priority"];
+    if (p && !p.IsNull() && !(p.IsScalar() && p.Scalar().empty())) {
+      if (!realtime) {
+        ctx.Fail(p, priority_key,
+                 std::string("only applies to cpu_scheduling_policy fifo or rr, not ") +
+                     ToString(spec.cpu_scheduling_policy));
+      }
+      spec.cpu_scheduling_priority = GetInt(ctx, p, priority_key, 1, 99);
+    } else if (realtime) {
+      ctx.Fail(s, priority_key,
+               std::string("missing: cpu_scheduling_policy ") +
+                   ToString(spec.cpu_scheduling_policy) + " needs a priority in [1, 99]");
     }
     d.services.push_back(std::move(spec));
   }

@@ -41,6 +41,10 @@ void PrintPlan(const rl::LaunchDescription& d) {
       std::printf(", cpus");
       for (int c : s.cpus) std::printf(" %d", c);
     }
+    if (s.cpu_scheduling_policy != rl::SchedulingPolicy::kOther) {
+      std::printf(", scheduling %s", rl::ToString(s.cpu_scheduling_policy));
+      if (s.cpu_scheduling_priority > 0) std::printf(" %d", s.cpu_scheduling_priority);
+    }
     if (!s.start_after.empty()) {
       std::printf(", after");
       for (const auto& a : s.start_after) std::printf(" %s", a.c_str());

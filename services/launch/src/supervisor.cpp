@@ -240,6 +240,29 @@ class Supervisor {
     return next;
   }
 
+  // What a child reports through its status pipe before execve.
+  struct ChildReport {
+    enum What : int { kPolicyRefused = 1, kExecFailed = 2 };
+    int what;
+    int error;  // errno
+  };
+
+  static int KernelPolicy(SchedulingPolicy p) {
+    switch (p) {
+      case SchedulingPolicy::kOther:
+        return SCHED_OTHER;
+      case SchedulingPolicy::kBatch:
+        return SCHED_BATCH;
+      case SchedulingPolicy::kIdle:
+        return SCHED_IDLE;
+      case SchedulingPolicy::kFifo:
+        return SCHED_FIFO;
+      case SchedulingPolicy::kRoundRobin:
+        return SCHED_RR;
+    }
+    return SCHED_OTHER;
+  }
+
   // The service's `cpus` that this process may use, as a set and as text ("" = unpinned);
   // says which are left out and why.
   std::string Affinity(Service& s, cpu_set_t& set) {
@@ -297,6 +320,10 @@ class Supervisor {
 
     cpu_set_t cpus;
     const std::string pinned = Affinity(s, cpus);
+    const int policy = KernelPolicy(spec.cpu_scheduling_policy);
+    sched_param priority{};
+    priority.sched_priority = spec.cpu_scheduling_priority;
+    const bool set_policy = spec.cpu_scheduling_policy != SchedulingPolicy::kOther;
 
     int out[2], err[2], status[2];
     if (::pipe2(out, O_CLOEXEC) != 0) throw SystemError("pipe");
@@ -322,9 +349,14 @@ class Supervisor {
       ::dup2(out[1], 1);
       ::dup2(err[1], 2);
       if (!pinned.empty()) ::sched_setaffinity(0, sizeof cpus, &cpus);
+      // A refused policy is reported and the service starts anyway; a failed exec ends here.
+      if (set_policy && ::sched_setscheduler(0, policy, &priority) != 0) {
+        const ChildReport r{ChildReport::kPolicyRefused, errno};
+        [[maybe_unused]] const ssize_t n = ::write(status[1], &r, sizeof r);
+      }
       ::execve(argv[0], argv.data(), envp.data());
-      const int e = errno;
-      [[maybe_unused]] const ssize_t n = ::write(status[1], &e, sizeof e);
+      const ChildReport r{ChildReport::kExecFailed, errno};
+      [[maybe_unused]] const ssize_t n = ::write(status[1], &r, sizeof r);
       ::_exit(127);
     }
     // Also done here so that the group exists before the parent may signal it.
@@ -332,11 +364,15 @@ class Supervisor {
     ::close(out[1]);
     ::close(err[1]);
     ::close(status[1]);
-    int exec_errno = 0;
-    ssize_t n;
-    do {
-      n = ::read(status[0], &exec_errno, sizeof exec_errno);
-    } while (n < 0 && errno == EINTR);
+    // The child's reports, until execve closes the pipe (O_CLOEXEC) or the child exits.
+    int exec_errno = 0, policy_errno = 0;
+    while (true) {
+      ChildReport r{};
+      const ssize_t n = ::read(status[0], &r, sizeof r);
+      if (n < 0 && errno == EINTR) continue;
+      if (n != static_cast<ssize_t>(sizeof r)) break;
+      (r.what == ChildReport::kExecFailed ? exec_errno : policy_errno) = r.error;
+    }
     ::close(status[0]);
 
     s.pid = pid;
@@ -351,7 +387,20 @@ class Supervisor {
       st->is_stderr = fd == err[0];
       streams_.push_back(std::move(st));
     }
-    if (n == static_cast<ssize_t>(sizeof exec_errno)) {
+    std::string scheduling;
+    if (set_policy) {
+      scheduling = std::string(ToString(spec.cpu_scheduling_policy));
+      if (spec.cpu_scheduling_priority > 0)
+        scheduling += " " + std::to_string(spec.cpu_scheduling_priority);
+      if (policy_errno != 0) {
+        ServiceMessage(s, "'" + spec.name + "': cpu_scheduling_policy " + scheduling +
+                              " refused (" + std::strerror(policy_errno) +
+                              "; a real-time policy needs CAP_SYS_NICE or RLIMIT_RTPRIO), " +
+                              "running with the normal policy");
+        scheduling.clear();
+      }
+    }
+    if (exec_errno != 0) {
       ServiceMessage(s, "cannot start '" + spec.name + "': execve " + args[0] + ": " +
                             std::strerror(exec_errno));
     } else {
@@ -361,7 +410,8 @@ class Supervisor {
         cmd += ShellQuote(a);
       }
       ServiceMessage(s, "started '" + spec.name + "' (pid " + std::to_string(pid) + ")" +
-                            (pinned.empty() ? "" : " on CPUs " + pinned) + ": " + cmd);
+                            (pinned.empty() ? "" : " on CPUs " + pinned) +
+                            (scheduling.empty() ? "" : ", scheduling " + scheduling) + ": " + cmd);
     }
   }
 

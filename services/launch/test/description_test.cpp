@@ -73,6 +73,8 @@ services:
     required: false
     exit_ends_run: true
     cpus: [1, 0]
+    cpu_scheduling_policy: fifo
+    cpu_scheduling_priority: 10
   - name: obs
     command: [sh]
     start_after: [plant]
@@ -93,12 +95,16 @@ services:
   EXPECT_FALSE(p.required);
   EXPECT_TRUE(p.exit_ends_run);
   EXPECT_EQ(p.cpus, (std::vector<int>{1, 0}));
+  EXPECT_EQ(p.cpu_scheduling_policy, SchedulingPolicy::kFifo);
+  EXPECT_EQ(p.cpu_scheduling_priority, 10);
   const ServiceSpec& o = d.services[1];
   EXPECT_TRUE(o.cpus.empty());
+  EXPECT_EQ(o.cpu_scheduling_policy, SchedulingPolicy::kOther);
+  EXPECT_EQ(o.cpu_scheduling_priority, 0);
   EXPECT_EQ(o.env.at("SHARED"), "x-17");
   EXPECT_EQ(o.start_after, (std::vector<std::string>{"plant"}));
   EXPECT_DOUBLE_EQ(o.ready_delay_s, 0.5);
-  EXPECT_EQ(o.line, 16);
+  EXPECT_EQ(o.line, 18);
 }
 
 TEST(LaunchDescription, BadRestartPolicyNamesFileLineKeyAndValue) {
@@ -143,6 +149,17 @@ TEST(LaunchDescription, InvalidValuesAreRejected) {
   EXPECT_THAT(with("    cpus: [0, -1]\n"), HasSubstr("services[0].cpus[1]: must be in [0, 1023]"));
   EXPECT_THAT(with("    cpus: [1, 1]\n"),
               HasSubstr("services[0].cpus[1]: is listed twice (value '1')"));
+  EXPECT_THAT(with("    cpu_scheduling_policy: deadline\n"),
+              HasSubstr(":4:28: services[0].cpu_scheduling_policy: must be one of other, batch, "
+                        "idle, fifo, rr (value 'deadline')"));
+  EXPECT_THAT(with("    cpu_scheduling_policy: rr\n"),
+              HasSubstr("services[0].cpu_scheduling_priority: missing: cpu_scheduling_policy rr "
+                        "needs a priority in [1, 99]"));
+  EXPECT_THAT(with("    cpu_scheduling_policy: fifo\n    cpu_scheduling_priority: 0\n"),
+              HasSubstr(":5:30: services[0].cpu_scheduling_priority: must be in [1, 99]"));
+  EXPECT_THAT(with("    cpu_scheduling_priority: 5\n"),
+              HasSubstr("services[0].cpu_scheduling_priority: only applies to "
+                        "cpu_scheduling_policy fifo or rr, not other"));
   EXPECT_THAT(ErrorOf("domain_id: 233\nservices: [{name: a, command: [sh]}]\n"),
               HasSubstr(":1:12: domain_id: must be in [0, 232] (value '233')"));
   EXPECT_THAT(ErrorOf("stop_grace_s: 0\nservices: [{name: a, command: [sh]}]\n"),
@@ -200,6 +217,23 @@ services:
   EXPECT_EQ(d.services[0].command, (std::vector<std::string>{"env", "-i"}));
   EXPECT_EQ(d.services[0].env.at("EXTRA"), "a");
   EXPECT_EQ(d.services[1].env.at("EXTRA"), "b");
+}
+
+// How an operator runs a real-time launch file with the normal policy.
+TEST(LaunchDescription, SetCanTurnARealTimePolicyOff) {
+  const std::string file = R"(services:
+  - name: a
+    command: [sh]
+    cpu_scheduling_policy: rr
+    cpu_scheduling_priority: 20
+)";
+  const LaunchDescription d = Parse(
+      file, {"services.a.cpu_scheduling_policy=other", "services.a.cpu_scheduling_priority="});
+  EXPECT_EQ(d.services[0].cpu_scheduling_policy, SchedulingPolicy::kOther);
+  EXPECT_EQ(d.services[0].cpu_scheduling_priority, 0);
+  EXPECT_THAT(ErrorOf(file, {"services.a.cpu_scheduling_policy=other"}),
+              HasSubstr("demo.yaml:5:30: services[0].cpu_scheduling_priority: only applies to "
+                        "cpu_scheduling_policy fifo or rr, not other (value '20')"));
 }
 
 TEST(LaunchDescription, SetAppendsToLists) {

@@ -356,6 +356,47 @@ TEST_F(LaunchIntegration, CpusPinTheServiceToTheAvailableOnes) {
   EXPECT_THAT(Err(), HasSubstr("on CPUs " + c + ":"));
 }
 
+// cpu_scheduling_policy is set before the service starts (fields 41 and 40 of /proc/PID/stat
+// are the policy and the real-time priority). A real-time policy this test may not set itself
+// must be reported and the service run with the normal policy.
+TEST_F(LaunchIntegration, SchedulingPolicyReachesTheServiceOrIsReportedAsRefused) {
+  const pid_t probe = ::fork();
+  ASSERT_GE(probe, 0);
+  if (probe == 0) {
+    sched_param p{};
+    p.sched_priority = 7;
+    ::_exit(::sched_setscheduler(0, SCHED_FIFO, &p) == 0 ? 0 : 1);
+  }
+  int probe_status = 0;
+  ASSERT_EQ(::waitpid(probe, &probe_status, 0), probe);
+  const bool realtime_allowed = WIFEXITED(probe_status) && WEXITSTATUS(probe_status) == 0;
+  const std::string stat =
+      R"(command: [/bin/sh, -c, 'awk "{print \"policy \" \$41 \" priority \" \$40}" /proc/self/stat'])";
+  const fs::path file = WriteLaunchFile(R"(services:
+  - name: fifo7
+    cpu_scheduling_policy: fifo
+    cpu_scheduling_priority: 7
+    )" + stat + R"(
+  - name: batch
+    exit_ends_run: true
+    start_after: [fifo7]
+    cpu_scheduling_policy: batch
+    )" + stat + "\n");
+  Start({file.string()});
+  EXPECT_EQ(WaitExit(), 0) << Err();
+  EXPECT_THAT(Out(), HasSubstr("[batch] policy 3 priority 0\n"));
+  EXPECT_THAT(Err(), HasSubstr("started 'batch' (pid "));
+  EXPECT_THAT(Err(), HasSubstr(", scheduling batch: /bin/sh"));
+  if (realtime_allowed) {
+    EXPECT_THAT(Out(), HasSubstr("[fifo7] policy 1 priority 7\n"));
+    EXPECT_THAT(Err(), HasSubstr(", scheduling fifo 7: /bin/sh"));
+  } else {
+    EXPECT_THAT(Out(), HasSubstr("[fifo7] policy 0 priority 0\n"));
+    EXPECT_THAT(Err(), HasSubstr("'fifo7': cpu_scheduling_policy fifo 7 refused ("));
+    EXPECT_THAT(Err(), HasSubstr("running with the normal policy"));
+  }
+}
+
 TEST_F(LaunchIntegration, StartAfterWaitsUntilTheDependencyIsReady) {
   const std::string marker = Path("marker").string();
   const fs::path file = WriteLaunchFile(R"(services:

@@ -127,12 +127,22 @@ class VehicleService {
                 std::to_string(steps_) + " steps of " + std::to_string(cfg_.step_s) + " s");
     const int code = cfg_.mode == vs::RunMode::kLockstep ? RunLockstep() : RunFreeRunning();
     UpdateCounters();
-    const double wall_s = std::chrono::duration<double>(Clock::now() - start_).count();
+    const auto end = Clock::now();
+    const double wall_s = std::chrono::duration<double>(end - start_).count();
+    auto factor = [&](double s) { return s > 0.0 ? plant_.Time() / s : 0.0; };
     std::ostringstream o;
     o << "summary: steps " << done_ << ", sim time " << plant_.Time() << " s, wall time " << wall_s
-      << " s, real-time factor " << (wall_s > 0.0 ? plant_.Time() / wall_s : 0.0) << ", published "
-      << published_ << "; final speed " << plant_.Sim().State()[rv::StateIndex::kSpeed]
-      << " m/s, position " << plant_.Sim().State()[rv::StateIndex::kPosition] << " m";
+      << " s";
+    // Lock-step: the wait for the readers' acknowledgments at the end (up to a heartbeat period,
+    // whatever the run's length) is shown apart from the stepping.
+    const double stepping_s =
+        stepped_ ? std::chrono::duration<double>(*stepped_ - start_).count() : wall_s;
+    if (stepped_) o << " (stepping " << stepping_s << " s)";
+    o << ", real-time factor " << factor(wall_s);
+    if (stepped_) o << " (stepping " << factor(stepping_s) << ")";
+    o << ", published " << published_ << "; final speed "
+      << plant_.Sim().State()[rv::StateIndex::kSpeed] << " m/s, position "
+      << plant_.Sim().State()[rv::StateIndex::kPosition] << " m";
     const auto st = plant_.Sim().Stats();
     o << "; solver: " << st.steps << " steps, " << st.rhs_evals << " rhs, " << st.lin_setups
       << " setups, " << st.jac_evals << " Jacobians, " << st.err_test_fails << " error-test and "
@@ -322,6 +332,7 @@ class VehicleService {
       phases_.End(2);
       if ((k & 1023) == 0) UpdateCounters();
     }
+    stepped_ = Clock::now();
     Publish(steps_);  // the final state
     master.Finish(steps_, plant_.Time());
     AwaitDelivery();
@@ -409,6 +420,7 @@ class VehicleService {
   std::uint64_t published_ = 0;
   std::int64_t done_ = 0;
   Clock::time_point start_ = Clock::now();
+  std::optional<Clock::time_point> stepped_;  // lock-step: when the last step was done
 };
 
 }  // namespace

@@ -32,6 +32,18 @@ enum class RestartPolicy {
 /// "never", "on-failure" or "always".
 const char* ToString(RestartPolicy policy);
 
+/// Linux scheduling policy of a service's process and all its threads (sched(7)); the names are
+/// those of systemd's CPUSchedulingPolicy=.
+enum class SchedulingPolicy {
+  kOther,       ///< SCHED_OTHER, the normal time-sharing policy (the default)
+  kBatch,       ///< SCHED_BATCH
+  kIdle,        ///< SCHED_IDLE
+  kFifo,        ///< SCHED_FIFO, real time, with cpu_scheduling_priority
+  kRoundRobin,  ///< SCHED_RR, real time, with cpu_scheduling_priority
+};
+
+const char* ToString(SchedulingPolicy policy);
+
 /// One supervised service (one process group).
 struct ServiceSpec {
   std::string name;                  ///< unique, [A-Za-z0-9_.-]+, also the log file name
@@ -53,6 +65,13 @@ struct ServiceSpec {
   /// the service runs unpinned. Lock-step partners on cores of their own wake each other
   /// faster (docs/benchmarks.md, "Lock-step co-simulation").
   std::vector<int> cpus;
+  /// Policy set with sched_setscheduler before the service starts; threads inherit it. A real-time
+  /// policy lets the lock-step partners' writes and hand-overs run without being preempted by
+  /// their own DDS threads (docs/benchmarks.md). Refused (no CAP_SYS_NICE, RLIMIT_RTPRIO too
+  /// low): the service runs with the normal policy, with a warning.
+  SchedulingPolicy cpu_scheduling_policy = SchedulingPolicy::kOther;
+  /// Real-time priority, 1..99, required for fifo and rr and not allowed otherwise [-].
+  int cpu_scheduling_priority = 0;
   int line = 0;  ///< 1-based line of the entry in the file (0: unknown)
 };
 
