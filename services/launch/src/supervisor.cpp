@@ -395,8 +395,10 @@ class Supervisor {
       if (policy_errno != 0) {
         ServiceMessage(s, "'" + spec.name + "': cpu_scheduling_policy " + scheduling +
                               " refused (" + std::strerror(policy_errno) +
-                              "; a real-time policy needs CAP_SYS_NICE or RLIMIT_RTPRIO), " +
-                              "running with the normal policy");
+                              (spec.cpu_scheduling_priority > 0
+                                   ? "; a real-time policy needs CAP_SYS_NICE or RLIMIT_RTPRIO"
+                                   : "") +
+                              "), running with the normal policy");
         scheduling.clear();
       }
     }

@@ -3,8 +3,11 @@
 #include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <linux/capability.h>
 #include <sched.h>
 #include <signal.h>
+#include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -95,7 +98,8 @@ class LaunchIntegration : public ::testing::Test {
   }
 
   // Starts railtwin-launch with stdout and stderr going to files.
-  void Start(const std::vector<std::string>& args) {
+  // in_child runs in the launcher's process before it is executed.
+  void Start(const std::vector<std::string>& args, const std::function<void()>& in_child = {}) {
     std::vector<std::string> all{RAILTWIN_LAUNCH_EXE};
     all.insert(all.end(), args.begin(), args.end());
     const std::string out = Path("launcher.out").string();
@@ -110,6 +114,7 @@ class LaunchIntegration : public ::testing::Test {
       std::vector<char*> argv;
       for (auto& a : all) argv.push_back(a.data());
       argv.push_back(nullptr);
+      if (in_child) in_child();
       ::execv(argv[0], argv.data());
       ::_exit(126);
     }
@@ -356,9 +361,13 @@ TEST_F(LaunchIntegration, CpusPinTheServiceToTheAvailableOnes) {
   EXPECT_THAT(Err(), HasSubstr("on CPUs " + c + ":"));
 }
 
-// cpu_scheduling_policy is set before the service starts (fields 41 and 40 of /proc/PID/stat
-// are the policy and the real-time priority). A real-time policy this test may not set itself
-// must be reported and the service run with the normal policy.
+// A service's command that prints its scheduling policy and real-time priority (fields 41 and
+// 40 of /proc/PID/stat).
+constexpr const char* kPrintPolicy =
+    R"(command: [/bin/sh, -c, 'awk "{print \"policy \" \$41 \" priority \" \$40}" /proc/self/stat'])";
+
+// cpu_scheduling_policy is set before the service starts. A real-time policy this test may not set
+// itself must be reported and the service run with the normal policy.
 TEST_F(LaunchIntegration, SchedulingPolicyReachesTheServiceOrIsReportedAsRefused) {
   const pid_t probe = ::fork();
   ASSERT_GE(probe, 0);
@@ -370,8 +379,7 @@ TEST_F(LaunchIntegration, SchedulingPolicyReachesTheServiceOrIsReportedAsRefused
   int probe_status = 0;
   ASSERT_EQ(::waitpid(probe, &probe_status, 0), probe);
   const bool realtime_allowed = WIFEXITED(probe_status) && WEXITSTATUS(probe_status) == 0;
-  const std::string stat =
-      R"(command: [/bin/sh, -c, 'awk "{print \"policy \" \$41 \" priority \" \$40}" /proc/self/stat'])";
+  const std::string stat = kPrintPolicy;
   const fs::path file = WriteLaunchFile(R"(services:
   - name: fifo7
     cpu_scheduling_policy: fifo
@@ -395,6 +403,32 @@ TEST_F(LaunchIntegration, SchedulingPolicyReachesTheServiceOrIsReportedAsRefused
     EXPECT_THAT(Err(), HasSubstr("'fifo7': cpu_scheduling_policy fifo 7 refused ("));
     EXPECT_THAT(Err(), HasSubstr("running with the normal policy"));
   }
+}
+
+// A launcher without CAP_SYS_NICE and with RLIMIT_RTPRIO 0 cannot give a real-time policy: it
+// says so and the service runs with the normal policy.
+TEST_F(LaunchIntegration, ARefusedRealTimePolicyIsReportedAndTheServiceRuns) {
+  const fs::path file = WriteLaunchFile(R"(services:
+  - name: fifo9
+    exit_ends_run: true
+    cpu_scheduling_policy: fifo
+    cpu_scheduling_priority: 9
+    )" + std::string(kPrintPolicy) + "\n");
+  Start({file.string()}, [] {
+    // Gone from the bounding set, CAP_SYS_NICE is not in the launcher's capabilities after
+    // execve even for root; without CAP_SETPCAP the call fails and the launcher has none anyway.
+    ::prctl(PR_CAPBSET_DROP, CAP_SYS_NICE, 0, 0, 0);
+    const rlimit none{0, 0};
+    ::setrlimit(RLIMIT_RTPRIO, &none);
+  });
+  EXPECT_EQ(WaitExit(), 0) << Err();
+  EXPECT_THAT(Out(), HasSubstr("[fifo9] policy 0 priority 0\n"));
+  EXPECT_THAT(Err(),
+              HasSubstr("'fifo9': cpu_scheduling_policy fifo 9 refused (Operation not "
+                        "permitted; a real-time policy needs CAP_SYS_NICE or RLIMIT_RTPRIO), "
+                        "running with the normal policy"));
+  EXPECT_THAT(Err(), HasSubstr("started 'fifo9' (pid "));
+  EXPECT_THAT(Err(), Not(HasSubstr(", scheduling fifo")));
 }
 
 TEST_F(LaunchIntegration, StartAfterWaitsUntilTheDependencyIsReady) {
