@@ -36,14 +36,14 @@ state_pid=$!
 torque_pid=$!
 cleanup() { kill "$state_pid" "$torque_pid" 2>/dev/null || true; }
 trap cleanup EXIT
-# The vehicle waits for the state monitor's reader (--wait-readers) before its first step; the
-# torque monitor, started a second before traction, matches it while traction waits to join.
-sleep 1
+# The vehicle waits for the state monitor's reader before its first step, traction for the
+# torque monitor's before it joins (--wait-readers): both record the run from step 0.
 
 echo "fig11 demo: vehicle + traction on DDS domain $domain, 95 s of simulated time (log: $out/launch.log)"
 start=$(date +%s.%N)
 "$launch" "$here/deploy/fig11.yaml" --domain "$domain" --timeout 400 --log-dir "$out/logs" \
   --set "services.vehicle.command+=[--wait-readers, railtwin/vehicle_state=1]" \
+  --set "services.traction.command+=[--wait-readers, railtwin/torque_command=1]" \
   >"$out/launch.log" 2>&1 || { echo "fig11 demo: the launch failed, see $out/launch.log" >&2; exit 1; }
 end=$(date +%s.%N)
 sleep 0.5

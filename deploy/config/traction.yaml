@@ -16,6 +16,9 @@ lockstep_implicit_steps: true   # lock-step: offer steps without grant and done 
 command_form: per_axle      # per_axle: TorqueCommand per axle | batch: one TorqueCommandBatch per step
 state_publish_every: 10     # ControllerState every n-th control step [-]
 use_estimate: false         # AdhesionEstimate (vehicle, health OK) as feed-forward
+# wait_readers: {railtwin/torque_command: 1}   # before joining / the first step: wait for N readers of each topic [-]
+wait_readers_timeout_s: 10.0   # limit of that wait [s]; then exit 4
+wait_readers_settle_s: 0.2     # then this long, for the readers' side of the match [s]
 
 # Controller (railtwin::controller, docs/controller.md); SBB Re 460 estimates
 axle_count: 4

@@ -19,6 +19,7 @@
 #include "railtwin/runtime/pubsub.h"
 #include "railtwin/runtime/service.h"
 #include "railtwin/runtime/topics.h"
+#include "railtwin/runtime/wait_readers.h"
 #include "traction_adapter.h"
 
 namespace rt = railtwin::runtime;
@@ -43,6 +44,7 @@ struct Cli {
   bool lockstep_wait_demand = false;
   bool lockstep_implicit_steps = true;
   std::string command_form;
+  std::vector<std::string> wait_readers;
 };
 
 ts::TractionServiceConfig LoadConfig(rt::ServiceContext& ctx, const Cli& cli) {
@@ -61,6 +63,10 @@ ts::TractionServiceConfig LoadConfig(rt::ServiceContext& ctx, const Cli& cli) {
   }
   if (ctx.cli_given("--command-form")) {
     c.command_form = railtwin::config::ParseSampleForm("--command-form", cli.command_form);
+  }
+  if (ctx.cli_given("--wait-readers")) {
+    c.wait_readers.readers.clear();
+    for (const auto& w : cli.wait_readers) c.wait_readers.Add(w);
   }
   c.controller.adhesion.feed_forward.enabled = c.use_estimate;
   c.Validate();
@@ -195,7 +201,23 @@ class TractionService {
 
   // Wall-clock loop. Samples count as received when the loop drains them, so their age is
   // under-estimated by at most one control period.
+  // wait_readers: every listed topic has its readers, or false (logged).
+  bool WaitForReaders() {
+    std::vector<rt::TopicReaders> writers{rt::ReadersOf(state_pub_)};
+    if (cmd_pub_) writers.push_back(rt::ReadersOf(*cmd_pub_));
+    if (batch_pub_) writers.push_back(rt::ReadersOf(*batch_pub_));
+    const auto& w = cfg_.wait_readers;
+    const std::string error = rt::WaitForReaders(w.readers, w.timeout_s, w.settle_s, writers);
+    if (!error.empty()) {
+      rt::LogError("wait_readers: " + error + " (see command_form)");
+      return false;
+    }
+    if (!w.readers.empty()) rt::LogInfo("readers matched (wait_readers)");
+    return true;
+  }
+
   int RunFreeRunning() {
+    if (!WaitForReaders()) return rt::kExitTimeout;
     const auto period = Seconds(cfg_.control_period_s);
     const auto t0 = Clock::now();
     auto next = t0;
@@ -243,6 +265,8 @@ class TractionService {
       rt::LogError("no plant matched the axle-state, torque-command and demand topics");
       return rt::kExitTimeout;
     }
+    // Before joining: the master does not start step 0 until every participant joined.
+    if (!WaitForReaders()) return rt::kExitTimeout;
     if (lockstep.Join(timeout) != rt::LockstepStatus::kOk) {
       rt::LogError("lock-step master not found");
       return rt::kExitTimeout;
@@ -370,6 +394,9 @@ int main(int argc, char** argv) {
     app.add_option("--command-form", cli.command_form,
                    "per_axle: TorqueCommand per axle | batch: one TorqueCommandBatch per step "
                    "(YAML command_form)");
+    app.add_option("--wait-readers", cli.wait_readers,
+                   "before joining (lock-step) or the first control step, wait for N matched "
+                   "readers of TOPIC (TOPIC=N, repeatable; YAML wait_readers)");
   };
   spec.run = [&](rt::ServiceContext& ctx) -> int {
     TractionService service(ctx, LoadConfig(ctx, cli));

@@ -65,6 +65,7 @@ void TractionServiceConfig::Validate() const {
                                 ", got " + std::to_string(controller.axle_count));
   }
   controller.Validate();
+  wait_readers.Validate(kTractionOutputTopics, "traction");
 }
 
 controller::TractionControllerParameters DefaultControllerParameters() {
@@ -83,6 +84,7 @@ TractionServiceConfig ParseTractionConfig(const YAML::Node& doc) {
       // service
       "mode", "control_period_s", "lockstep_timeout_s", "lockstep_wait_demand",
       "lockstep_implicit_steps", "command_form", "state_publish_every", "use_estimate", "vehicle",
+      "wait_readers", "wait_readers_timeout_s", "wait_readers_settle_s",
       // controller
       "axle_count", "adhesion_mode", "max_tractive_effort_N", "max_power_W", "wheel_radius_m",
       "axle_load_N", "gear_ratio", "gear_efficiency", "motor_time_constant_s",
@@ -108,6 +110,7 @@ TractionServiceConfig ParseTractionConfig(const YAML::Node& doc) {
   }
   ReadOptional(doc, "state_publish_every", c.state_publish_every);
   ReadOptional(doc, "use_estimate", c.use_estimate);
+  c.wait_readers.Read(doc);
 
   auto& p = c.controller;
   if (doc["vehicle"]) {

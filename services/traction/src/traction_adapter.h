@@ -6,6 +6,7 @@
 // works on the motor side. Wheelset torque = gear ratio * efficiency * motor torque (motor.h).
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "railtwin/config/sample_form.h"
+#include "railtwin/config/wait_readers.h"
 #include "railtwin/controller/traction_controller.h"
 #include "railtwin/msg/railtwin.h"
 
@@ -61,10 +63,18 @@ struct TractionServiceConfig {
   /// small-signal model takes (config::ApplyVehicleDrive); explicit keys override it.
   std::string vehicle = "re460";
   controller::TractionControllerParameters controller = DefaultControllerParameters();
+  /// Before joining the lock-step run (or, free-running, before the first control step), wait
+  /// until each listed topic traction publishes (kTractionOutputTopics) has its matched
+  /// readers: a monitor or recorder of the torque commands then sees them from step 0.
+  config::WaitReaders wait_readers;
 
   /// Throws std::invalid_argument naming the field and value (also the controller's fields).
   void Validate() const;
 };
+
+/// The topics railtwin-traction publishes, for wait_readers.
+inline constexpr std::array<std::string_view, 3> kTractionOutputTopics = {
+    "railtwin/torque_command", "railtwin/torque_command_batch", "railtwin/controller_state"};
 
 /// Reads the service keys from a YAML document (a null node gives the defaults). Keys (all
 /// optional, top level): vehicle, mode, control_period_s, lockstep_timeout_s, lockstep_wait_demand,
@@ -72,7 +82,8 @@ struct TractionServiceConfig {
 /// adhesion_mode, max_tractive_effort_N, max_power_W, wheel_radius_m, axle_load_N, gear_ratio,
 /// gear_efficiency, motor_time_constant_s, max_motor_torque_Nm, max_torque_rise_rate_Nmps,
 /// baseline_creep_limit, adaptive_test_frequency_hz, adaptive_test_amplitude_Nm,
-/// measurement_deadline_s, safe_torque_Nm, ramp_rate_Nmps, and the runtime's keys (service.h). An
+/// measurement_deadline_s, safe_torque_Nm, ramp_rate_Nmps, wait_readers, wait_readers_timeout_s,
+/// wait_readers_settle_s, and the runtime's keys (service.h). An
 /// unknown key, or a value of the wrong type, throws std::invalid_argument naming the key. Not
 /// validated here.
 TractionServiceConfig ParseTractionConfig(const YAML::Node& doc);

@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
+#include <string>
 
 namespace railtwin::traction_service {
 namespace {
@@ -76,6 +78,9 @@ TEST(TractionConfig, ExampleConfigIsValidAndShowsTheDefaults) {
   EXPECT_EQ(c.lockstep_wait_demand, d.lockstep_wait_demand);
   EXPECT_EQ(c.lockstep_implicit_steps, d.lockstep_implicit_steps);
   EXPECT_EQ(c.command_form, d.command_form);
+  EXPECT_EQ(c.wait_readers.readers, d.wait_readers.readers);
+  EXPECT_DOUBLE_EQ(c.wait_readers.timeout_s, d.wait_readers.timeout_s);
+  EXPECT_DOUBLE_EQ(c.wait_readers.settle_s, d.wait_readers.settle_s);
   const auto& p = c.controller;
   const auto& q = d.controller;
   EXPECT_EQ(p.axle_count, q.axle_count);
@@ -111,6 +116,35 @@ TEST(TractionConfig, RejectsUnknownKeyWrongTypeAndBadValuesNamingThem) {
   EXPECT_NE(message("ramp_rate_Nmps: -1").find("ramp_rate_Nmps"), std::string::npos);
   EXPECT_EQ(message("command_form: bulk"),
             "command_form: must be per_axle or batch (value 'bulk')");
+}
+
+TEST(TractionConfig, WaitReadersNameTopicsTractionPublishes) {
+  const TractionServiceConfig c = ParseTractionConfig(
+      YAML::Load("wait_readers: {railtwin/torque_command: 2, railtwin/controller_state: 1}\n"
+                 "wait_readers_timeout_s: 3\nwait_readers_settle_s: 0.5\n"));
+  EXPECT_EQ(c.wait_readers.readers, (std::map<std::string, int>{{"railtwin/torque_command", 2},
+                                                                {"railtwin/controller_state", 1}}));
+  EXPECT_DOUBLE_EQ(c.wait_readers.timeout_s, 3.0);
+  EXPECT_DOUBLE_EQ(c.wait_readers.settle_s, 0.5);
+  EXPECT_NO_THROW(c.Validate());
+  auto message = [](const char* yaml) {
+    try {
+      ParseTractionConfig(YAML::Load(yaml)).Validate();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no exception");
+  };
+  EXPECT_EQ(message("wait_readers: {railtwin/vehicle_state: 1}"),
+            "wait_readers: not a topic traction publishes (value 'railtwin/vehicle_state')");
+  EXPECT_EQ(message("wait_readers: {railtwin/torque_command_batch: 0}"),
+            "wait_readers.railtwin/torque_command_batch: must be >= 1 (value '0')");
+  EXPECT_EQ(message("wait_readers_timeout_s: 0"),
+            "wait_readers_timeout_s: must be > 0 (value '0')");
+  EXPECT_EQ(message("wait_readers_settle_s: .nan"),
+            "wait_readers_settle_s: must be >= 0 (value 'nan')");
+  EXPECT_EQ(message("wait_readers: [railtwin/torque_command]"),
+            "wait_readers: invalid value '[railtwin/torque_command]'");
 }
 
 TEST(TractionValidators, RejectNonFiniteAbsurdAndOutOfRangeAxles) {

@@ -345,6 +345,26 @@ TEST(TractionService, LockstepWaitsForTheDemandTaggedWithEachStep) { RunLockstep
 
 // An estimate published before the service starts (latched) reaches it, and in baseline mode
 // its creep_opt becomes the creep set-point.
+// wait_readers: traction does not start while the listed readers are missing, and ends with a
+// timeout that names the topic if they never come.
+TEST(TractionService, ReadersThatNeverComeEndTheRunWithATimeout) {
+  const int domain = dds_test::TestDomain(35);
+  dds_test::TempDir dir;
+  const std::string config = WriteConfig(dir, "mode: free_running\nwait_readers_timeout_s: 0.3\n");
+  rt::ChildProcess::Options po;
+  po.stderr_path = dir.File("traction.err");
+  rt::ChildProcess proc({RAILTWIN_TRACTION_EXE, "--config", config, "--domain",
+                         std::to_string(domain), "--wait-readers", "railtwin/torque_command=1"},
+                        po);
+  const auto code = proc.Wait(10000ms);
+  ASSERT_TRUE(code.has_value());
+  const std::string err = rt::ReadTextFile(po.stderr_path);
+  EXPECT_EQ(*code, 4) << err;
+  EXPECT_NE(err.find("wait_readers: railtwin/torque_command has 0 of 1 readers after 0.3 s"),
+            std::string::npos)
+      << err;
+}
+
 TEST(TractionService, LatchedAdhesionEstimateSetsTheBaselineCreepSetpoint) {
   const int domain = dds_test::TestDomain(27);
   dds_test::TempDir dir;

@@ -27,6 +27,7 @@
 #include "railtwin/runtime/pubsub.h"
 #include "railtwin/runtime/service.h"
 #include "railtwin/runtime/topics.h"
+#include "railtwin/runtime/wait_readers.h"
 #include "vehicle_adapter.h"
 
 namespace rt = railtwin::runtime;
@@ -89,8 +90,8 @@ vs::VehicleServiceConfig LoadConfig(rt::ServiceContext& ctx, const Cli& cli,
     c.axle_state_form = railtwin::config::ParseSampleForm("--axle-state-form", cli.axle_state_form);
   }
   if (ctx.cli_given("--wait-readers")) {
-    c.wait_readers.clear();
-    for (const auto& w : cli.wait_readers) vs::AddWaitReaders(c.wait_readers, w);
+    c.wait_readers.readers.clear();
+    for (const auto& w : cli.wait_readers) c.wait_readers.Add(w);
   }
   c.Validate();
   return c;
@@ -171,36 +172,17 @@ class VehicleService {
 
   // wait_readers: every listed topic has its readers, or false (logged).
   bool WaitForReaders() {
-    const auto deadline = Clock::now() + Seconds(cfg_.wait_readers_timeout_s);
-    for (const auto& [topic, n] : cfg_.wait_readers) {
-      const auto want = static_cast<std::size_t>(n);
-      const auto left = std::max(Clock::duration::zero(), deadline - Clock::now());
-      std::optional<bool> ok;  // empty: this vehicle does not publish the topic
-      std::size_t matched = 0;
-      auto wait = [&](const auto& pub) {
-        ok = pub.WaitForMatch(want, left);
-        matched = pub.matched();
-      };
-      if (topic == rt::topic::kAxleState && axle_pub_) wait(*axle_pub_);
-      if (topic == rt::topic::kAxleStateBatch && batch_pub_) wait(*batch_pub_);
-      if (topic == rt::topic::kVehicleState) wait(state_pub_);
-      if (topic == rt::topic::kTractionDemand && demand_pub_) wait(*demand_pub_);
-      if (!ok) {
-        rt::LogError("wait_readers: " + topic +
-                     " is not published by this vehicle (see axle_state_form, publish_demand)");
-        return false;
-      }
-      if (!*ok) {
-        rt::LogError("wait_readers: " + topic + " has " + std::to_string(matched) + " of " +
-                     std::to_string(want) + " readers after " +
-                     std::to_string(cfg_.wait_readers_timeout_s) + " s");
-        return false;
-      }
+    std::vector<rt::TopicReaders> writers{rt::ReadersOf(state_pub_)};
+    if (axle_pub_) writers.push_back(rt::ReadersOf(*axle_pub_));
+    if (batch_pub_) writers.push_back(rt::ReadersOf(*batch_pub_));
+    if (demand_pub_) writers.push_back(rt::ReadersOf(*demand_pub_));
+    const auto& w = cfg_.wait_readers;
+    const std::string error = rt::WaitForReaders(w.readers, w.timeout_s, w.settle_s, writers);
+    if (!error.empty()) {
+      rt::LogError("wait_readers: " + error + " (see axle_state_form, publish_demand)");
+      return false;
     }
-    if (!cfg_.wait_readers.empty()) {
-      rt::LogInfo("readers matched (wait_readers)");
-      std::this_thread::sleep_for(Seconds(cfg_.wait_readers_settle_s));
-    }
+    if (!w.readers.empty()) rt::LogInfo("readers matched (wait_readers)");
     return true;
   }
 

@@ -81,34 +81,7 @@ void VehicleServiceConfig::Validate() const {
   if (!(command_timeout_ramp_Nmps > 0.0) || !std::isfinite(command_timeout_ramp_Nmps)) {
     Fail("command_timeout_ramp_Nmps", Str(command_timeout_ramp_Nmps), "must be > 0");
   }
-  for (const auto& [topic, n] : wait_readers) {
-    if (std::find(kVehicleOutputTopics.begin(), kVehicleOutputTopics.end(), topic) ==
-        kVehicleOutputTopics.end()) {
-      Fail("wait_readers", topic, "not a topic the vehicle publishes");
-    }
-    if (n < 1) Fail("wait_readers." + topic, std::to_string(n), "must be >= 1");
-  }
-  if (!(wait_readers_timeout_s > 0.0) || !std::isfinite(wait_readers_timeout_s)) {
-    Fail("wait_readers_timeout_s", Str(wait_readers_timeout_s), "must be > 0");
-  }
-  if (!(wait_readers_settle_s >= 0.0) || !std::isfinite(wait_readers_settle_s)) {
-    Fail("wait_readers_settle_s", Str(wait_readers_settle_s), "must be >= 0");
-  }
-}
-
-void AddWaitReaders(std::map<std::string, int>& wait_readers, const std::string& text) {
-  const auto eq = text.rfind('=');
-  std::size_t used = 0;
-  int n = 0;
-  try {
-    if (eq != std::string::npos) n = std::stoi(text.substr(eq + 1), &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (eq == std::string::npos || eq == 0 || used == 0 || eq + 1 + used != text.size()) {
-    Fail("--wait-readers", text, "expected TOPIC=N");
-  }
-  wait_readers[text.substr(0, eq)] = n;
+  wait_readers.Validate(kVehicleOutputTopics, "the vehicle");
 }
 
 VehicleServiceConfig ParseVehicleServiceConfig(const YAML::Node& doc, const std::string& base_dir) {
@@ -151,13 +124,7 @@ VehicleServiceConfig ParseVehicleServiceConfig(const YAML::Node& doc, const std:
     c.axle_state_form =
         config::ParseSampleForm("axle_state_form", Read<std::string>(doc, "axle_state_form"));
   }
-  if (doc["wait_readers"]) c.wait_readers = Read<std::map<std::string, int>>(doc, "wait_readers");
-  if (doc["wait_readers_timeout_s"]) {
-    c.wait_readers_timeout_s = Read<double>(doc, "wait_readers_timeout_s");
-  }
-  if (doc["wait_readers_settle_s"]) {
-    c.wait_readers_settle_s = Read<double>(doc, "wait_readers_settle_s");
-  }
+  c.wait_readers.Read(doc);
   return c;
 }
 

@@ -19,6 +19,7 @@
 
 #include "railtwin/config/config.h"
 #include "railtwin/config/sample_form.h"
+#include "railtwin/config/wait_readers.h"
 #include "railtwin/msg/railtwin.h"
 #include "railtwin/vehicle/sensors.h"
 #include "railtwin/vehicle/simulator.h"
@@ -67,14 +68,9 @@ struct VehicleServiceConfig {
   double command_timeout_s = 0.5;
   double command_timeout_ramp_Nmps = 20000.0;  ///< that ramp's rate [N m/s] at the wheelset, > 0
   /// Before the first step, wait until each listed topic this vehicle publishes
-  /// (railtwin/axle_state, railtwin/axle_state_batch, railtwin/vehicle_state,
-  /// railtwin/traction_demand) has at least this many matched readers [-], >= 1: a recorder or
-  /// monitor then sees the run from its start. Lock-step participants are waited for anyway.
-  std::map<std::string, int> wait_readers;
-  double wait_readers_timeout_s = 10.0;  ///< limit of that wait [s], > 0
-  /// ... then this long [s], >= 0: a reader may match the writer later than the writer matched
-  /// it (DDS reports only the writer's side), and a volatile reader drops what comes before.
-  double wait_readers_settle_s = 0.2;
+  /// (kVehicleOutputTopics) has its matched readers: a recorder or monitor then sees the run
+  /// from its start. Lock-step participants are waited for anyway.
+  config::WaitReaders wait_readers;
   void Validate() const;  ///< throws std::invalid_argument naming field and value
 };
 
@@ -82,10 +78,6 @@ struct VehicleServiceConfig {
 inline constexpr std::array<std::string_view, 4> kVehicleOutputTopics = {
     "railtwin/axle_state", "railtwin/axle_state_batch", "railtwin/vehicle_state",
     "railtwin/traction_demand"};
-
-/// "TOPIC=N" (the --wait-readers form) into wait_readers; throws std::invalid_argument naming
-/// the text.
-void AddWaitReaders(std::map<std::string, int>& wait_readers, const std::string& topic_eq_count);
 
 /// Reads the keys above (and the runtime's keys, service.h) from a YAML map; unknown keys,
 /// wrong types and invalid values throw std::invalid_argument naming the key. A null node gives

@@ -152,13 +152,13 @@ TEST(VehicleAdapter, WaitReadersNameTopicsTheVehiclePublishes) {
   auto c = ParseVehicleServiceConfig(YAML::Load(
       "scenario: s.yaml\nwait_readers: {railtwin/vehicle_state: 1, railtwin/axle_state_batch: 3}\n"
       "wait_readers_timeout_s: 2\nwait_readers_settle_s: 0\n"));
-  EXPECT_EQ(c.wait_readers, (std::map<std::string, int>{{"railtwin/vehicle_state", 1},
-                                                        {"railtwin/axle_state_batch", 3}}));
-  EXPECT_DOUBLE_EQ(c.wait_readers_timeout_s, 2.0);
-  EXPECT_DOUBLE_EQ(c.wait_readers_settle_s, 0.0);
+  EXPECT_EQ(c.wait_readers.readers, (std::map<std::string, int>{{"railtwin/vehicle_state", 1},
+                                                                {"railtwin/axle_state_batch", 3}}));
+  EXPECT_DOUBLE_EQ(c.wait_readers.timeout_s, 2.0);
+  EXPECT_DOUBLE_EQ(c.wait_readers.settle_s, 0.0);
   EXPECT_NO_THROW(c.Validate());
-  AddWaitReaders(c.wait_readers, "railtwin/traction_demand=2");
-  EXPECT_EQ(c.wait_readers.at("railtwin/traction_demand"), 2);
+  c.wait_readers.Add("railtwin/traction_demand=2");
+  EXPECT_EQ(c.wait_readers.readers.at("railtwin/traction_demand"), 2);
   auto message = [](auto&& f) {
     try {
       f();
@@ -167,16 +167,14 @@ TEST(VehicleAdapter, WaitReadersNameTopicsTheVehiclePublishes) {
     }
     return std::string("no exception");
   };
-  std::map<std::string, int> w;
-  EXPECT_NE(message([&] { AddWaitReaders(w, "railtwin/vehicle_state"); }).find("TOPIC=N"),
-            std::string::npos);
-  EXPECT_NE(message([&] { AddWaitReaders(w, "railtwin/vehicle_state=x"); }).find("TOPIC=N"),
-            std::string::npos);
-  EXPECT_NE(message([&] { AddWaitReaders(w, "=2"); }).find("TOPIC=N"), std::string::npos);
-  c.wait_readers = {{"railtwin/torque_command", 1}};
+  railtwin::config::WaitReaders w;
+  EXPECT_NE(message([&] { w.Add("railtwin/vehicle_state"); }).find("TOPIC=N"), std::string::npos);
+  EXPECT_NE(message([&] { w.Add("railtwin/vehicle_state=x"); }).find("TOPIC=N"), std::string::npos);
+  EXPECT_NE(message([&] { w.Add("=2"); }).find("TOPIC=N"), std::string::npos);
+  c.wait_readers.readers = {{"railtwin/torque_command", 1}};
   EXPECT_NE(message([&] { c.Validate(); }).find("not a topic the vehicle publishes"),
             std::string::npos);
-  c.wait_readers = {{"railtwin/vehicle_state", 0}};
+  c.wait_readers.readers = {{"railtwin/vehicle_state", 0}};
   EXPECT_NE(message([&] { c.Validate(); }).find("wait_readers.railtwin/vehicle_state"),
             std::string::npos);
 }
