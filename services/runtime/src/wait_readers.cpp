@@ -4,10 +4,14 @@
 #include <sstream>
 #include <thread>
 
+#include "railtwin/runtime/log.h"
+
 namespace railtwin::runtime {
 
-std::string WaitForReaders(const std::map<std::string, int>& readers, double timeout_s,
-                           double settle_s, const std::vector<TopicReaders>& writers) {
+namespace {
+
+std::string Missing(const std::map<std::string, int>& readers, double timeout_s,
+                    const std::vector<TopicReaders>& writers) {
   using Clock = std::chrono::steady_clock;
   const auto seconds = [](double s) {
     return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
@@ -26,8 +30,22 @@ std::string WaitForReaders(const std::map<std::string, int>& readers, double tim
       return o.str();
     }
   }
-  if (!readers.empty()) std::this_thread::sleep_for(seconds(settle_s));
   return {};
+}
+
+}  // namespace
+
+bool WaitForReaders(const std::map<std::string, int>& readers, double timeout_s, double settle_s,
+                    const std::vector<TopicReaders>& writers, std::string_view hint) {
+  if (readers.empty()) return true;
+  const std::string missing = Missing(readers, timeout_s, writers);
+  if (!missing.empty()) {
+    LogError("wait_readers: " + missing + " (" + std::string(hint) + ")");
+    return false;
+  }
+  LogInfo("readers matched (wait_readers)");
+  std::this_thread::sleep_for(std::chrono::duration<double>(settle_s));
+  return true;
 }
 
 }  // namespace railtwin::runtime

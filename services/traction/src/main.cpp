@@ -207,13 +207,7 @@ class TractionService {
     if (cmd_pub_) writers.push_back(rt::ReadersOf(*cmd_pub_));
     if (batch_pub_) writers.push_back(rt::ReadersOf(*batch_pub_));
     const auto& w = cfg_.wait_readers;
-    const std::string error = rt::WaitForReaders(w.readers, w.timeout_s, w.settle_s, writers);
-    if (!error.empty()) {
-      rt::LogError("wait_readers: " + error + " (see command_form)");
-      return false;
-    }
-    if (!w.readers.empty()) rt::LogInfo("readers matched (wait_readers)");
-    return true;
+    return rt::WaitForReaders(w.readers, w.timeout_s, w.settle_s, writers, "see command_form");
   }
 
   int RunFreeRunning() {

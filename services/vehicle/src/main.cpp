@@ -177,13 +177,8 @@ class VehicleService {
     if (batch_pub_) writers.push_back(rt::ReadersOf(*batch_pub_));
     if (demand_pub_) writers.push_back(rt::ReadersOf(*demand_pub_));
     const auto& w = cfg_.wait_readers;
-    const std::string error = rt::WaitForReaders(w.readers, w.timeout_s, w.settle_s, writers);
-    if (!error.empty()) {
-      rt::LogError("wait_readers: " + error + " (see axle_state_form, publish_demand)");
-      return false;
-    }
-    if (!w.readers.empty()) rt::LogInfo("readers matched (wait_readers)");
-    return true;
+    return rt::WaitForReaders(w.readers, w.timeout_s, w.settle_s, writers,
+                              "see axle_state_form, publish_demand");
   }
 
   // Outputs at the current time, tagged with step k.

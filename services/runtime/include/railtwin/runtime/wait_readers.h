@@ -31,9 +31,9 @@ TopicReaders ReadersOf(const Publisher<T>& publisher) {
 }
 
 /// Waits until every topic of `readers` (topic -> count) has that many matched readers, all
-/// within timeout_s, then settle_s more. Returns "" on success, else what failed: a topic none
-/// of `writers` writes, or "TOPIC has M of N readers after T s".
-std::string WaitForReaders(const std::map<std::string, int>& readers, double timeout_s,
-                           double settle_s, const std::vector<TopicReaders>& writers);
+/// within timeout_s, then settle_s more. False if not, logged as "wait_readers: TOPIC has M of
+/// N readers after T s" (or a topic none of `writers` writes), followed by `hint`.
+bool WaitForReaders(const std::map<std::string, int>& readers, double timeout_s, double settle_s,
+                    const std::vector<TopicReaders>& writers, std::string_view hint);
 
 }  // namespace railtwin::runtime
