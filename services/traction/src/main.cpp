@@ -199,8 +199,6 @@ class TractionService {
     return s;
   }
 
-  // Wall-clock loop. Samples count as received when the loop drains them, so their age is
-  // under-estimated by at most one control period.
   // wait_readers: every listed topic has its readers, or false (logged).
   bool WaitForReaders() {
     std::vector<rt::TopicReaders> writers{rt::ReadersOf(state_pub_)};
@@ -210,6 +208,8 @@ class TractionService {
     return rt::WaitForReaders(w.readers, w.timeout_s, w.settle_s, writers, "see command_form");
   }
 
+  // Wall-clock loop. Samples count as received when the loop drains them, so their age is
+  // under-estimated by at most one control period.
   int RunFreeRunning() {
     if (!WaitForReaders()) return rt::kExitTimeout;
     const auto period = Seconds(cfg_.control_period_s);
