@@ -54,7 +54,10 @@ ticker_pid=$!
 
 echo "twin demo: vehicle + traction + estimator on DDS domain $domain (log: $out/launch.log)"
 start=$(date +%s.%N)
+# The vehicle waits for the state monitor's reader before its first step (--wait-readers), so
+# the truth is recorded from t = 0.
 "$launch" "$here/deploy/twin.yaml" --domain "$domain" --timeout 120 --log-dir "$out/logs" \
+  --set "services.vehicle.command+=[--wait-readers, railtwin/vehicle_state=1]" \
   >"$out/launch.log" 2>&1 || { echo "twin demo: the launch failed, see $out/launch.log" >&2; exit 1; }
 end=$(date +%s.%N)
 sleep 0.5
