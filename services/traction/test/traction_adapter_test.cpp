@@ -96,25 +96,26 @@ TEST(TractionConfig, ExampleConfigIsValidAndShowsTheDefaults) {
   EXPECT_DOUBLE_EQ(p.safety.ramp_rate_Nmps, q.safety.ramp_rate_Nmps);
 }
 
+// What parsing and validating `yaml` throws, or "no exception".
+std::string ConfigError(const char* yaml) {
+  try {
+    ParseTractionConfig(YAML::Load(yaml)).Validate();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "no exception";
+}
+
 TEST(TractionConfig, RejectsUnknownKeyWrongTypeAndBadValuesNamingThem) {
-  auto message = [](const char* yaml) {
-    try {
-      TractionServiceConfig c = ParseTractionConfig(YAML::Load(yaml));
-      c.Validate();
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string("no exception");
-  };
-  EXPECT_NE(message("control_period: 0.001").find("control_period"), std::string::npos);
-  EXPECT_NE(message("control_period_s: fast").find("control_period_s"), std::string::npos);
-  EXPECT_NE(message("control_period_s: 2").find("control_period_s"), std::string::npos);
-  EXPECT_NE(message("mode: realtime").find("realtime"), std::string::npos);
-  EXPECT_NE(message("adhesion_mode: magic").find("adhesion_mode"), std::string::npos);
-  EXPECT_NE(message("axle_count: 12").find("axle_count"), std::string::npos);
-  EXPECT_NE(message("state_publish_every: 0").find("state_publish_every"), std::string::npos);
-  EXPECT_NE(message("ramp_rate_Nmps: -1").find("ramp_rate_Nmps"), std::string::npos);
-  EXPECT_EQ(message("command_form: bulk"),
+  EXPECT_NE(ConfigError("control_period: 0.001").find("control_period"), std::string::npos);
+  EXPECT_NE(ConfigError("control_period_s: fast").find("control_period_s"), std::string::npos);
+  EXPECT_NE(ConfigError("control_period_s: 2").find("control_period_s"), std::string::npos);
+  EXPECT_NE(ConfigError("mode: realtime").find("realtime"), std::string::npos);
+  EXPECT_NE(ConfigError("adhesion_mode: magic").find("adhesion_mode"), std::string::npos);
+  EXPECT_NE(ConfigError("axle_count: 12").find("axle_count"), std::string::npos);
+  EXPECT_NE(ConfigError("state_publish_every: 0").find("state_publish_every"), std::string::npos);
+  EXPECT_NE(ConfigError("ramp_rate_Nmps: -1").find("ramp_rate_Nmps"), std::string::npos);
+  EXPECT_EQ(ConfigError("command_form: bulk"),
             "command_form: must be per_axle or batch (value 'bulk')");
 }
 
@@ -127,23 +128,15 @@ TEST(TractionConfig, WaitReadersNameTopicsTractionPublishes) {
   EXPECT_DOUBLE_EQ(c.wait_readers.timeout_s, 3.0);
   EXPECT_DOUBLE_EQ(c.wait_readers.settle_s, 0.5);
   EXPECT_NO_THROW(c.Validate());
-  auto message = [](const char* yaml) {
-    try {
-      ParseTractionConfig(YAML::Load(yaml)).Validate();
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string("no exception");
-  };
-  EXPECT_EQ(message("wait_readers: {railtwin/vehicle_state: 1}"),
+  EXPECT_EQ(ConfigError("wait_readers: {railtwin/vehicle_state: 1}"),
             "wait_readers: not a topic traction publishes (value 'railtwin/vehicle_state')");
-  EXPECT_EQ(message("wait_readers: {railtwin/torque_command_batch: 0}"),
+  EXPECT_EQ(ConfigError("wait_readers: {railtwin/torque_command_batch: 0}"),
             "wait_readers.railtwin/torque_command_batch: must be >= 1 (value '0')");
-  EXPECT_EQ(message("wait_readers_timeout_s: 0"),
+  EXPECT_EQ(ConfigError("wait_readers_timeout_s: 0"),
             "wait_readers_timeout_s: must be > 0 (value '0')");
-  EXPECT_EQ(message("wait_readers_settle_s: .nan"),
+  EXPECT_EQ(ConfigError("wait_readers_settle_s: .nan"),
             "wait_readers_settle_s: must be >= 0 (value 'nan')");
-  EXPECT_EQ(message("wait_readers: [railtwin/torque_command]"),
+  EXPECT_EQ(ConfigError("wait_readers: [railtwin/torque_command]"),
             "wait_readers: invalid value '[railtwin/torque_command]'");
 }
 
