@@ -538,6 +538,7 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& base_dir
     o.Get("lsetup_delta_gamma_max", s.solver.lsetup_delta_gamma_max);
     o.Get("fixed_step_eta_min", s.solver.fixed_step_eta_min);
     o.Get("fixed_step_eta_max", s.solver.fixed_step_eta_max);
+    o.Get("hold_offsets", s.solver.hold_offsets);
     if (o.Has("linear_solver")) {
       std::string name;
       o.Get("linear_solver", name);

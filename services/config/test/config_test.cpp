@@ -118,8 +118,10 @@ torque:
 TEST(Config, SolverSection) {
   const auto s = rcfg::ParseScenario(R"(
 solver: {rel_tol: 1.0e-7, max_order: 3, lsetup_delta_gamma_max: 0.2, fixed_step_eta_min: 0.5,
-         fixed_step_eta_max: 1.5, linear_solver: sundials_dense}
+         fixed_step_eta_max: 1.5, linear_solver: sundials_dense, hold_offsets: false}
 )");
+  EXPECT_FALSE(s.solver.hold_offsets);
+  EXPECT_TRUE(rcfg::ParseScenario("name: x").solver.hold_offsets);
   EXPECT_DOUBLE_EQ(s.solver.rel_tol, 1e-7);
   EXPECT_EQ(s.solver.max_order, 3);
   EXPECT_DOUBLE_EQ(s.solver.lsetup_delta_gamma_max, 0.2);
@@ -129,7 +131,8 @@ solver: {rel_tol: 1.0e-7, max_order: 3, lsetup_delta_gamma_max: 0.2, fixed_step_
   EXPECT_EQ(rcfg::ParseScenario("name: x").solver.linear_solver,
             railtwin::vehicle::LinearSolverKind::kEigenDense);
   for (const char* bad : {"solver: {linear_solver: lapack}", "solver: {max_order: 7}",
-                          "solver: {fixed_step_eta_max: 0.5}", "solver: {max_order: two}"}) {
+                          "solver: {fixed_step_eta_max: 0.5}", "solver: {max_order: two}",
+                          "solver: {hold_offsets: maybe}"}) {
     try {
       rcfg::ParseScenario(bad);
       ADD_FAILURE() << "accepted " << bad;

@@ -147,7 +147,7 @@ class VehicleService {
     const auto st = plant_.Sim().Stats();
     o << "; solver: " << st.steps << " steps, " << st.rhs_evals << " rhs, " << st.lin_setups
       << " setups, " << st.jac_evals << " Jacobians, " << st.err_test_fails << " error-test and "
-      << st.nonlin_conv_fails << " convergence failures";
+      << st.nonlin_conv_fails << " convergence failures, " << st.restarts << " restarts";
     if (phases_.count() > 0) o << "; lock-step wall time: " << phases_.Summary();
     rt::LogInfo(o.str());
     return code;

@@ -28,10 +28,11 @@ rv::VehicleModel CurveModel() {
 
 // Solver settings by benchmark argument: 0 = library defaults, 1 = the settings before the
 // lock-step tuning (SUNDIALS dense LU, Newton matrix update at a gamma change of 20 %, step
-// kept for ratios below 1.5: CVODE's defaults), for a before/after comparison on the same
-// machine and load.
+// kept for ratios below 1.5: CVODE's defaults; no hold offsets), 2 = the defaults without the
+// hold offsets (Step() only), for before/after comparisons on the same machine and load.
 rv::SolverOptions Solver(const benchmark::State& state) {
   rv::SolverOptions o;
+  if (state.range(0) != 0) o.hold_offsets = false;
   if (state.range(0) == 1) {
     o.linear_solver = rv::LinearSolverKind::kSundialsDense;
     o.lsetup_delta_gamma_max = 0.2;
@@ -86,7 +87,7 @@ void BM_Step1ms(benchmark::State& state) {
   state.counters["realtime_factor"] = benchmark::Counter(
       1.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_Step1ms)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Step1ms)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 // The twin demo's vehicle and track (deploy/scenarios/twin-demo.yaml): Re 460 hauling 600 t,
 // straight, transition, 600 m curve; dry rail, wet from 8 s.
@@ -151,8 +152,9 @@ void BM_LockStepAdaptive(benchmark::State& state) {
   state.counters["jac"] = static_cast<double>(stats.jac_evals) / n;
   state.counters["err_fails"] = static_cast<double>(stats.err_test_fails) / n;
   state.counters["conv_fails"] = static_cast<double>(stats.nonlin_conv_fails) / n;
+  state.counters["restarts"] = static_cast<double>(stats.restarts);
 }
-BENCHMARK(BM_LockStepAdaptive)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LockStepAdaptive)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

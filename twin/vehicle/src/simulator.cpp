@@ -7,6 +7,8 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -37,6 +39,11 @@ using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter
 using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
 using SolverPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, SolverDeleter>;
 using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
+
+// Largest hold offsets (Simulator::Impl) before a new epoch: far below where rounding of
+// y~ = y - offset would matter (about 1e-14 of the tolerances).
+constexpr double kMaxRotorOffset_radps = 10.0;
+constexpr double kMaxTwistOffset_rad = 1.0;
 
 // Absolute tolerances per state component, from the magnitudes that matter for the outputs
 // (creepage ~1e-4 needs wheel speeds to ~1e-6 rad/s; lateral motion to ~1e-7 m).
@@ -166,6 +173,40 @@ struct Simulator::Impl {
   const TorqueFunction* fn = nullptr;
   std::exception_ptr error;
 
+  // Zero-order-hold inputs without a derivative jump (docs/vehicle.md, "Integration"). CVODE
+  // integrates y~ = y - offset(t): RotorSpeed(k) less phi_k(t) and Twist(k) less psi_k(t), with
+  // phi_k' = (T_k(t) - ref_k) / J_r and psi_k' = phi_k. T_k(t) is the held torque of the current
+  // step, so phi_k is continuous and piecewise linear and d(y~)/dt has no jump at a step
+  // boundary: (ref_k - T_in) / J_r for the rotor, omega~_r - omega_w for the twist.
+  std::array<double, kAxles> ref_Nm{};      // ref_k of the current epoch
+  std::array<double, kAxles> phi0{};        // phi_k(seg_t) [rad/s]
+  std::array<double, kAxles> psi0{};        // psi_k(seg_t) [rad]
+  std::array<double, kAxles> slope{};       // phi_k' on the current step [rad/s^2]
+  double seg_t = 0.0;                       // start of the current step [s]
+  bool offsets = false;                     // false: y~ = y (Advance, before the first Step)
+  std::array<double, kStateSize> x{};       // physical state at t (what State() returns)
+  std::array<double, kStateSize> x_eval{};  // physical state of a right-hand-side evaluation
+  SolverStats stats_before_reinit;          // counters of the integrations before a restart
+
+  void Offset(double time, std::array<double, kAxles>& phi, std::array<double, kAxles>& psi) const {
+    const double tau = time - seg_t;
+    for (int k = 0; k < kAxles; ++k) {
+      phi[k] = phi0[k] + slope[k] * tau;
+      psi[k] = psi0[k] + (phi0[k] + 0.5 * slope[k] * tau) * tau;
+    }
+  }
+  // Physical state from CVODE's variables at time.
+  void ToPhysical(double time, const double* y_tilde, std::array<double, kStateSize>& out) const {
+    std::copy(y_tilde, y_tilde + kStateSize, out.begin());
+    if (!offsets) return;
+    std::array<double, kAxles> phi{}, psi{};
+    Offset(time, phi, psi);
+    for (int k = 0; k < kAxles; ++k) {
+      out[StateIndex::RotorSpeed(k)] += phi[k];
+      out[StateIndex::Twist(k)] += psi[k];
+    }
+  }
+
   // Difference-quotient Jacobian kept between Newton matrix updates (Eigen solver only).
   Eigen::Matrix<double, kStateSize, kStateSize> jac;
 
@@ -222,10 +263,19 @@ struct Simulator::Impl {
   static int Rhs(realtype t, N_Vector y, N_Vector ydot, void* user) {
     auto* self = static_cast<Impl*>(user);
     try {
-      const std::span<const double> x(N_VGetArrayPointer(y), kStateSize);
+      self->ToPhysical(t, N_VGetArrayPointer(y), self->x_eval);
+      const std::span<const double> x(self->x_eval);
       const std::span<double> dx(N_VGetArrayPointer(ydot), kStateSize);
       const AxleTorques u = self->fn ? (*self->fn)(t, x) : self->held;
       self->model.Derivatives(t, x, u, dx);
+      if (self->offsets) {
+        std::array<double, kAxles> phi{}, psi{};
+        self->Offset(t, phi, psi);
+        for (int k = 0; k < kAxles; ++k) {
+          dx[StateIndex::RotorSpeed(k)] -= self->slope[k];
+          dx[StateIndex::Twist(k)] -= phi[k];
+        }
+      }
       for (double v : dx)
         if (!std::isfinite(v)) return 1;  // recoverable: CVODE retries with a smaller step
       return 0;
@@ -235,6 +285,44 @@ struct Simulator::Impl {
       self->error = std::current_exception();
       return -1;
     }
+  }
+
+  // Error weights 1 / (rel_tol |y| + abs_tol) of the physical state, so that the offsets do not
+  // change what the tolerances mean.
+  static int ErrorWeights(N_Vector y, N_Vector ewt, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    realtype tn = self->t;
+    CVodeGetCurrentTime(self->mem.get(), &tn);
+    std::array<double, kStateSize> xp{};
+    self->ToPhysical(tn, N_VGetArrayPointer(y), xp);
+    const double* atol = N_VGetArrayPointer(self->abstol.get());
+    double* w = N_VGetArrayPointer(ewt);
+    for (int i = 0; i < kStateSize; ++i) {
+      const double tol = self->options.rel_tol * std::abs(xp[i]) + atol[i];
+      if (!(tol > 0.0)) return -1;
+      w[i] = 1.0 / tol;
+    }
+    return 0;
+  }
+
+  // CVODE's counters since the last restart plus those before it.
+  SolverStats Stats() const {
+    SolverStats s = stats_before_reinit;
+    void* m = mem.get();
+    long v = 0;
+    CVodeGetNumSteps(m, &v);
+    s.steps += v;
+    CVodeGetNumRhsEvals(m, &v);
+    s.rhs_evals += v;
+    CVodeGetNumJacEvals(m, &v);
+    s.jac_evals += v;
+    CVodeGetNumLinSolvSetups(m, &v);
+    s.lin_setups += v;
+    CVodeGetNumErrTestFails(m, &v);
+    s.err_test_fails += v;
+    CVodeGetNumNonlinSolvConvFails(m, &v);
+    s.nonlin_conv_fails += v;
+    return s;
   }
 };
 
@@ -262,6 +350,7 @@ Simulator::Simulator(VehicleModel model, std::vector<double> state0, double time
   double* ap = N_VGetArrayPointer(m.abstol.get());
   for (int i = 0; i < kStateSize; ++i) {
     yp[i] = state0[static_cast<std::size_t>(i)];
+    m.x[static_cast<std::size_t>(i)] = yp[i];
     ap[i] = AbsTol(i) * options.abs_tol_scale;
   }
   m.mem.reset(CVodeCreate(CV_BDF, m.ctx.get()));
@@ -269,7 +358,7 @@ Simulator::Simulator(VehicleModel model, std::vector<double> state0, double time
   void* mem = m.mem.get();
   int flag = CVodeInit(mem, &Impl::Rhs, time0_s, m.y.get());
   flag |= CVodeSetUserData(mem, impl_.get());
-  flag |= CVodeSVtolerances(mem, options.rel_tol, m.abstol.get());
+  flag |= CVodeWFtolerances(mem, &Impl::ErrorWeights);
   flag |= CVodeSetMaxStep(mem, options.max_step_s);
   flag |= CVodeSetMaxNumSteps(mem, options.max_steps_per_call);
   flag |= CVodeSetMaxOrd(mem, options.max_order);
@@ -307,6 +396,7 @@ StepResult Simulator::RunTo(double tout, bool stop) {
   }
   realtype tret = m.t;
   const int flag = CVode(mem, tout, m.y.get(), &tret, CV_NORMAL);
+  m.ToPhysical(flag < 0 ? tret : tout, N_VGetArrayPointer(m.y.get()), m.x);
   if (m.error) {
     auto e = m.error;
     m.error = nullptr;
@@ -339,14 +429,70 @@ StepResult Simulator::Step(const AxleTorques& torque_Nm, double dt_s) {
   for (int k = 0; k < kAxles; ++k)
     if (!std::isfinite(torque_Nm[k]))
       throw std::invalid_argument("torque_Nm[" + std::to_string(k) + "] is not finite");
-  impl_->held = torque_Nm;
-  impl_->fn = nullptr;
-  return RunTo(impl_->t + dt_s, true);
+  auto& m = *impl_;
+  m.held = torque_Nm;
+  m.fn = nullptr;
+  if (!m.options.hold_offsets) return RunTo(m.t + dt_s, true);
+  const double j_rotor = m.model.Params().drive.RotorInertiaAtAxle();
+  if (m.offsets) {
+    std::array<double, kAxles> phi{}, psi{};
+    m.Offset(m.t, phi, psi);
+    m.phi0 = phi;
+    m.psi0 = psi;
+  } else {
+    m.offsets = true;
+    m.ref_Nm = torque_Nm;
+    m.phi0 = {};
+    m.psi0 = {};
+  }
+  m.seg_t = m.t;
+  bool large = false;
+  for (int k = 0; k < kAxles; ++k) {
+    m.slope[k] = (torque_Nm[k] - m.ref_Nm[k]) / j_rotor;
+    const double phi_end = m.phi0[k] + m.slope[k] * dt_s;
+    const double psi_end = m.psi0[k] + (m.phi0[k] + 0.5 * m.slope[k] * dt_s) * dt_s;
+    large = large || std::abs(phi_end) > kMaxRotorOffset_radps ||
+            std::abs(psi_end) > kMaxTwistOffset_rad;
+  }
+  if (large) {
+    // A new epoch, ref = the torque of this step: one restart of the integrator (order 1, new
+    // Newton matrix) every few hundred steps keeps the offsets small.
+    Restart();
+    m.offsets = true;
+    m.ref_Nm = torque_Nm;
+    m.seg_t = m.t;
+  }
+  return RunTo(m.t + dt_s, true);
+}
+
+void Simulator::Restart() {
+  auto& m = *impl_;
+  m.stats_before_reinit = m.Stats();
+  ++m.stats_before_reinit.restarts;
+  std::copy(m.x.begin(), m.x.end(), N_VGetArrayPointer(m.y.get()));
+  m.offsets = false;
+  m.phi0 = {};
+  m.psi0 = {};
+  m.slope = {};
+  m.stop_far_s = -1.0;
+  if (CVodeReInit(m.mem.get(), m.t, m.y.get()) != CV_SUCCESS)
+    throw std::runtime_error("CVodeReInit failed");
 }
 
 StepResult Simulator::Advance(const TorqueFunction& f, double dt_s) {
   CheckDt(dt_s);
   if (!f) throw std::invalid_argument("torque function is empty");
+  if (impl_->offsets) {
+    // Advance takes the torque inside the right-hand side: back to y~ = y.
+    std::array<double, kAxles> phi{}, psi{};
+    impl_->Offset(impl_->t, phi, psi);
+    bool zero = true;
+    for (int k = 0; k < kAxles; ++k) zero = zero && phi[k] == 0.0 && psi[k] == 0.0;
+    if (zero)
+      impl_->offsets = false;
+    else
+      Restart();
+  }
   impl_->fn = &f;
   StepResult r = RunTo(impl_->t + dt_s, false);
   impl_->held = f(impl_->t, State());
@@ -374,9 +520,7 @@ VehicleOutputs Simulator::Outputs() const {
   return o;
 }
 
-std::span<const double> Simulator::State() const {
-  return {N_VGetArrayPointer(impl_->y.get()), static_cast<std::size_t>(kStateSize)};
-}
+std::span<const double> Simulator::State() const { return impl_->x; }
 
 ModelDiagnostics Simulator::Diagnose() const {
   ModelDiagnostics d;
@@ -387,16 +531,6 @@ ModelDiagnostics Simulator::Diagnose() const {
 
 const VehicleModel& Simulator::Model() const { return impl_->model; }
 
-SolverStats Simulator::Stats() const {
-  SolverStats s;
-  void* mem = impl_->mem.get();
-  CVodeGetNumSteps(mem, &s.steps);
-  CVodeGetNumRhsEvals(mem, &s.rhs_evals);
-  CVodeGetNumJacEvals(mem, &s.jac_evals);
-  CVodeGetNumLinSolvSetups(mem, &s.lin_setups);
-  CVodeGetNumErrTestFails(mem, &s.err_test_fails);
-  CVodeGetNumNonlinSolvConvFails(mem, &s.nonlin_conv_fails);
-  return s;
-}
+SolverStats Simulator::Stats() const { return impl_->Stats(); }
 
 }  // namespace railtwin::vehicle

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -68,36 +69,53 @@ double MaxDiff(const std::vector<double>& a, const std::vector<double>& b) {
 
 }  // namespace
 
-// The defaults (Eigen LU, Newton matrix kept for gamma changes up to 100 %, step grown from a
-// ratio of 1.2) and the previous settings (SUNDIALS dense LU, 20 %, 1.5) both follow a rel_tol 1e-9
-// reference to within the accuracy rel_tol 1e-6 gives here (measured: speed 3.8-4.2e-5 m/s, wheel
-// speed 3.7-4.7e-4 rad/s, shaft torque 93-117 N m of a 30 kN m mean), and the defaults are not less
-// accurate (factor 1.5). A rel_tol 1e-9 reference agrees with rel_tol 1e-10 to about 1e-6 m/s, 1e-5
-// rad/s and 1.5 N m on this kind of run.
+// Against a rel_tol 1e-9 reference, at the default rel_tol 1e-6: the defaults (hold offsets,
+// Eigen LU, Newton matrix kept for gamma changes up to 100 %, step grown from a ratio of 1.2),
+// the same without the hold offsets, and the settings before both (SUNDIALS dense LU, 20 %, 1.5).
+// Measured: with the offsets speed 2.1e-6 m/s, wheel speed 2.2e-4 rad/s, shaft torque 14 N m
+// (of a 30 kN m mean) and 1.4 CVODE steps per 1 ms step; without them 3.8e-5 m/s, 3.7e-4 rad/s,
+// 93 N m and 5.2 steps; the earlier settings 4.2e-5 m/s, 4.7e-4 rad/s, 117 N m. Two 1e-9
+// references, one with and one without the offsets, agree to 3.5e-7 m/s, 2.8e-6 rad/s and
+// 1.4 N m, so the gain is accuracy, not a different reference.
 TEST(LockStep, ZeroOrderHoldFollowsTightReference) {
   rv::SolverOptions tight;
   tight.rel_tol = 1e-9;
   tight.abs_tol_scale = 1e-2;
   const Trace ref = RunLockStep(tight);
-  rv::SolverOptions previous;
+  rv::SolverOptions no_offsets;
+  no_offsets.hold_offsets = false;
+  rv::SolverOptions previous = no_offsets;
   previous.linear_solver = rv::LinearSolverKind::kSundialsDense;
   previous.lsetup_delta_gamma_max = 0.2;
   previous.fixed_step_eta_max = 1.5;
   const Trace def = RunLockStep(rv::SolverOptions{});
+  const Trace jump = RunLockStep(no_offsets);
   const Trace old = RunLockStep(previous);
   ASSERT_EQ(ref.speed_mps.size(), 2000u);
-  for (const Trace* tr : {&def, &old}) {
+  for (const Trace* tr : {&def, &jump, &old}) {
     EXPECT_LT(MaxDiff(tr->speed_mps, ref.speed_mps), 1e-4);
     EXPECT_LT(MaxDiff(tr->wheel_radps, ref.wheel_radps), 2e-3);
     EXPECT_LT(MaxDiff(tr->shaft_Nm, ref.shaft_Nm), 250.0);
   }
-  EXPECT_LT(MaxDiff(def.speed_mps, ref.speed_mps), 1.5 * MaxDiff(old.speed_mps, ref.speed_mps));
+  // The offsets: more accurate with far fewer steps.
+  EXPECT_LT(MaxDiff(def.speed_mps, ref.speed_mps), 0.2 * MaxDiff(jump.speed_mps, ref.speed_mps));
   EXPECT_LT(MaxDiff(def.wheel_radps, ref.wheel_radps),
+            0.9 * MaxDiff(jump.wheel_radps, ref.wheel_radps));
+  EXPECT_LT(MaxDiff(def.shaft_Nm, ref.shaft_Nm), 0.3 * MaxDiff(jump.shaft_Nm, ref.shaft_Nm));
+  EXPECT_LT(def.stats.steps, jump.stats.steps / 3);
+  EXPECT_LT(def.stats.rhs_evals, jump.stats.rhs_evals / 3);
+  // The solver settings: not less accurate (factor 1.5), far fewer Newton matrix factorisations.
+  EXPECT_LT(MaxDiff(jump.speed_mps, ref.speed_mps), 1.5 * MaxDiff(old.speed_mps, ref.speed_mps));
+  EXPECT_LT(MaxDiff(jump.wheel_radps, ref.wheel_radps),
             1.5 * MaxDiff(old.wheel_radps, ref.wheel_radps));
-  EXPECT_LT(MaxDiff(def.shaft_Nm, ref.shaft_Nm), 1.5 * MaxDiff(old.shaft_Nm, ref.shaft_Nm));
-  // What the defaults are for: far fewer Newton matrix factorisations per step.
-  EXPECT_LT(def.stats.lin_setups, old.stats.lin_setups / 2);
+  EXPECT_LT(MaxDiff(jump.shaft_Nm, ref.shaft_Nm), 1.5 * MaxDiff(old.shaft_Nm, ref.shaft_Nm));
+  EXPECT_LT(jump.stats.lin_setups, old.stats.lin_setups / 2);
   EXPECT_GT(def.stats.jac_evals, 0);
+  for (const Trace* tr : {&def, &jump, &old})
+    std::printf("speed %.2e m/s, wheel %.2e rad/s, shaft %.1f N m, %.2f steps %.2f LU per step\n",
+                MaxDiff(tr->speed_mps, ref.speed_mps), MaxDiff(tr->wheel_radps, ref.wheel_radps),
+                MaxDiff(tr->shaft_Nm, ref.shaft_Nm), tr->stats.steps / 2000.0,
+                tr->stats.lin_setups / 2000.0);
 }
 
 // Every option of the integrator is checked, and the message names the field and the value.

@@ -6,7 +6,10 @@
 // allows), which rules out Adams and explicit methods.
 // Fixed communication step: Step() holds the torques constant over [t, t + dt] (zero-order
 // hold) and stops the integrator exactly at t + dt; the integrator history is kept across
-// steps (no re-initialisation), the error test absorbs the input jump. Advance() takes a torque
+// steps (no re-initialisation). The held torque enters only the rotor equation, linearly, so
+// its integral is taken out of the integrated rotor speeds and twists (SolverOptions::
+// hold_offsets): a new torque is then no jump in the derivative the integrator sees, and the
+// BDF step is not cut back at every step boundary. Advance() takes a torque
 // function of time evaluated inside the right-hand side (built-in profiles), so the integrator
 // is not forced to stop at every output instant. Same inputs give bit-identical outputs.
 #pragma once
@@ -53,6 +56,12 @@ struct SolverOptions {
   double fixed_step_eta_min = 0.0;
   double fixed_step_eta_max = 1.2;
   LinearSolverKind linear_solver = LinearSolverKind::kEigenDense;  ///< a listed value
+  /// Step(): integrate the held torques' part of the rotor speeds and twists in closed form
+  /// (offsets phi, psi; docs/vehicle.md, "Integration"), so that a new torque at a step boundary
+  /// is no jump in any derivative CVODE sees. The same equations; false integrates the rotor
+  /// equation with the jump (about 4 times the internal steps when the torque changes every
+  /// step, and less accurate).
+  bool hold_offsets = true;
   void Validate() const;
 };
 
@@ -69,6 +78,7 @@ struct SolverStats {
   long lin_setups = 0;
   long err_test_fails = 0;
   long nonlin_conv_fails = 0;
+  long restarts = 0;  ///< integrator restarts for a new epoch of the hold offsets
 };
 
 /// What a lock-step service publishes after each step (true values; see sensors.h for the
@@ -112,6 +122,7 @@ class Simulator {
  private:
   struct Impl;
   StepResult RunTo(double tout_s, bool stop);
+  void Restart();
   std::unique_ptr<Impl> impl_;
 };
 
