@@ -184,6 +184,7 @@ struct Simulator::Impl {
   std::array<double, kAxles> slope{};       // phi_k' on the current step [rad/s^2]
   double seg_t = 0.0;                       // start of the current step [s]
   bool offsets = false;                     // false: y~ = y (Advance, before the first Step)
+  bool advanced = false;                    // the last call was Advance()
   std::array<double, kStateSize> x{};       // physical state at t (what State() returns)
   std::array<double, kStateSize> x_eval{};  // physical state of a right-hand-side evaluation
   SolverStats stats_before_reinit;          // counters of the integrations before a restart
@@ -432,6 +433,10 @@ StepResult Simulator::Step(const AxleTorques& torque_Nm, double dt_s) {
   auto& m = *impl_;
   m.held = torque_Nm;
   m.fn = nullptr;
+  // After Advance CVODE may have stepped past t with the profile's torque (it interpolates the
+  // output): restart at t, which also starts the history clean at the jump to the held torque.
+  if (m.advanced) Restart();
+  m.advanced = false;
   if (!m.options.hold_offsets) return RunTo(m.t + dt_s, true);
   const double j_rotor = m.model.Params().drive.RotorInertiaAtAxle();
   if (m.offsets) {
@@ -493,6 +498,7 @@ StepResult Simulator::Advance(const TorqueFunction& f, double dt_s) {
     else
       Restart();
   }
+  impl_->advanced = true;
   impl_->fn = &f;
   StepResult r = RunTo(impl_->t + dt_s, false);
   impl_->held = f(impl_->t, State());

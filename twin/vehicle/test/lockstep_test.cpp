@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <numbers>
 #include <random>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -116,6 +117,78 @@ TEST(LockStep, ZeroOrderHoldFollowsTightReference) {
                 MaxDiff(tr->speed_mps, ref.speed_mps), MaxDiff(tr->wheel_radps, ref.wheel_radps),
                 MaxDiff(tr->shaft_Nm, ref.shaft_Nm), tr->stats.steps / 2000.0,
                 tr->stats.lin_setups / 2000.0);
+}
+
+// Restarts of the hold offsets (a torque far from the epoch's reference) keep the run on the
+// tight reference, also around a switch to Advance and back, and the counters add up over
+// restarts. Torque per axle: ramp to 20, 20, 16, 12 kN m in 1.5 s + 864 N m at 12 Hz; with
+// `advance`, 20 kN m on every axle from Advance for 1.0-1.2 s (a jump of up to 9 kN m at each
+// end, which rings in the lightly damped torsion mode).
+TEST(LockStep, HoldOffsetsSurviveRestartsAndAdvance) {
+  const auto model = DryStraight600t();
+  auto run = [&](const rv::SolverOptions& so, bool with_advance, long* restarts) {
+    rv::Simulator sim(model, model.InitialState(5.0), 0.0, so);
+    const rv::TorqueFunction f = [](double, std::span<const double>) {
+      return rv::AxleTorques{20000.0, 20000.0, 20000.0, 20000.0};
+    };
+    Trace tr;
+    long last_steps = 0;
+    for (int i = 0; i < 3000; ++i) {
+      const double t = 1e-3 * i;
+      const double tq = 20000.0 * std::min(1.0, t / 1.5) + 864.0 * std::sin(75.4 * t);
+      const bool advance = with_advance && i >= 1000 && i < 1200;
+      const auto r = advance ? sim.Advance(f, 1e-3) : sim.Step({tq, tq, 0.8 * tq, 0.6 * tq}, 1e-3);
+      EXPECT_TRUE(r.ok) << r.message;
+      // Every Step() ends on an internal step; Advance() may interpolate between them.
+      const auto st = sim.Stats();
+      if (advance)
+        EXPECT_GE(st.steps, last_steps) << "step " << i;
+      else
+        EXPECT_GT(st.steps, last_steps) << "step " << i;
+      last_steps = st.steps;
+      const auto o = sim.Outputs();
+      tr.speed_mps.push_back(o.speed_mps);
+      for (int k = 0; k < rv::kAxles; ++k) {
+        tr.wheel_radps.push_back(o.wheel_speed_radps[k]);
+        tr.shaft_Nm.push_back(o.shaft_torque_Nm[k]);
+      }
+    }
+    *restarts = sim.Stats().restarts;
+    return tr;
+  };
+  rv::SolverOptions tight;
+  tight.rel_tol = 1e-9;
+  tight.abs_tol_scale = 1e-2;
+  tight.hold_offsets = false;
+  rv::SolverOptions no_offsets;
+  no_offsets.hold_offsets = false;
+  for (const bool with_advance : {false, true}) {
+    SCOPED_TRACE(with_advance ? "with Advance" : "Step only");
+    long ref_restarts = -1, restarts = -1, jump_restarts = -1;
+    const Trace ref = run(tight, with_advance, &ref_restarts);
+    const Trace def = run(rv::SolverOptions{}, with_advance, &restarts);
+    const Trace jump = run(no_offsets, with_advance, &jump_restarts);
+    EXPECT_EQ(ref_restarts, with_advance ? 1 : 0);
+    // Step() after Advance() restarts in both forms (CVODE may have stepped past the output).
+    EXPECT_EQ(jump_restarts, with_advance ? 1 : 0);
+    // An epoch ends when an offset would pass 10 rad/s: about every 0.5 s here.
+    EXPECT_GE(restarts, 4);
+    EXPECT_LE(restarts, 12);
+    // Measured, Step only: 2.2e-6 m/s, 1.2e-4 rad/s, 18 N m (without offsets 4.5e-5 m/s,
+    // 5.3e-4 rad/s, 290 N m); with Advance 2.8e-6 m/s, 3.6e-4 rad/s, 22 N m (2.9e-5 m/s,
+    // 2.4e-3 rad/s, 111 N m).
+    EXPECT_LT(MaxDiff(def.speed_mps, ref.speed_mps), 1e-5);
+    EXPECT_LT(MaxDiff(def.wheel_radps, ref.wheel_radps), with_advance ? 1e-3 : 5e-4);
+    EXPECT_LT(MaxDiff(def.shaft_Nm, ref.shaft_Nm), 60.0);
+    EXPECT_LT(MaxDiff(def.shaft_Nm, ref.shaft_Nm), 0.5 * MaxDiff(jump.shaft_Nm, ref.shaft_Nm));
+    std::printf(
+        "%s: restarts %ld; speed %.2e m/s, wheel %.2e rad/s, shaft %.1f N m; without "
+        "offsets %.2e m/s, %.2e rad/s, %.1f N m\n",
+        with_advance ? "with Advance" : "Step only", restarts,
+        MaxDiff(def.speed_mps, ref.speed_mps), MaxDiff(def.wheel_radps, ref.wheel_radps),
+        MaxDiff(def.shaft_Nm, ref.shaft_Nm), MaxDiff(jump.speed_mps, ref.speed_mps),
+        MaxDiff(jump.wheel_radps, ref.wheel_radps), MaxDiff(jump.shaft_Nm, ref.shaft_Nm));
+  }
 }
 
 // Every option of the integrator is checked, and the message names the field and the value.

@@ -78,7 +78,7 @@ struct SolverStats {
   long lin_setups = 0;
   long err_test_fails = 0;
   long nonlin_conv_fails = 0;
-  long restarts = 0;  ///< integrator restarts for a new epoch of the hold offsets
+  long restarts = 0;  ///< integrator restarts: a new epoch of the hold offsets, Step after Advance
 };
 
 /// What a lock-step service publishes after each step (true values; see sensors.h for the
