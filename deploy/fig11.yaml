@@ -7,13 +7,22 @@ name: fig11
 domain_id: 0
 stop_grace_s: 3
 services:
+  # The axle states as one batch per step and each service on a CPU of its own, as in
+  # deploy/twin.yaml; the commands stay per axle (the demo's monitor records
+  # railtwin/torque_command). Not the real-time policy of twin.yaml: with both CPUs taken by
+  # FIFO services (9.0x real time) the demo's monitors, normal processes, fell behind and the
+  # torque monitor lost commands (172 851 of 190 002 recorded) once traction's history of 16
+  # per axle had moved on; with the normal policy 4.0x and every command recorded.
   - name: vehicle
     command: [railtwin-vehicle, --domain, "${domain_id}", --scenario,
-              "${launch_dir}/scenarios/fig11-distributed.yaml", --commanded-axles, "1", "2"]
+              "${launch_dir}/scenarios/fig11-distributed.yaml", --commanded-axles, "1", "2",
+              --axle-state-form, batch]
     config: config/vehicle.yaml
     exit_ends_run: true
+    cpus: [0]
 
   - name: traction
     command: [railtwin-traction, --domain, "${domain_id}", --mode, lockstep,
               --lockstep-wait-demand, "true", --axles, "2"]
     config: config/traction.yaml
+    cpus: [1]
