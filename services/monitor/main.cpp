@@ -2,10 +2,13 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <string>
+#include <tuple>
 
 #include "json_codec.h"
 #include "railtwin/runtime/log.h"
@@ -78,6 +81,58 @@ class Printer {
   std::vector<std::size_t> widths_;
 };
 
+// Samples missing from each instance's sequence_number (a per-instance counter, docs/topics.md):
+// the writer's history moved on before this reader caught up, or a sample was rejected. A
+// sequence that goes back is a restarted writer: counted on from there, not a gap.
+template <class T>
+class SequenceGaps {
+ public:
+  explicit SequenceGaps(std::string topic) : topic_(std::move(topic)) {}
+
+  void Add(const T& m) {
+    if constexpr (requires { m.sequence_number(); }) {
+      Key key{m.vehicle_id(), 0, {}};
+      if constexpr (requires { m.axle_index(); }) std::get<1>(key) = m.axle_index();
+      if constexpr (requires { m.service(); }) std::get<2>(key) = m.service();
+      const std::uint64_t seq = m.sequence_number();
+      const auto [it, first] = next_.try_emplace(key, seq + 1);
+      if (!first) {
+        if (seq > it->second) {
+          const std::uint64_t n = seq - it->second;
+          missing_ += n;
+          if (++gaps_ <= kReportedGaps) {
+            rt::LogWarn(topic_ + ": " + Describe(key) + ": " + std::to_string(n) +
+                        " samples missing before sequence_number " + std::to_string(seq) +
+                        (gaps_ == kReportedGaps ? " (further gaps only in the total)" : ""));
+          }
+        }
+        it->second = seq + 1;
+      }
+    }
+  }
+  // Logs the total once, at the end.
+  void Report() const {
+    if (missing_ > 0) {
+      rt::LogWarn(topic_ + ": " + std::to_string(missing_) + " samples missing in " +
+                  std::to_string(gaps_) + (gaps_ == 1 ? " gap" : " gaps"));
+    }
+  }
+
+ private:
+  using Key = std::tuple<std::uint32_t, std::uint32_t, std::string>;
+  static std::string Describe(const Key& k) {
+    std::string d = "vehicle " + std::to_string(std::get<0>(k));
+    if (std::get<1>(k) != 0) d += " axle " + std::to_string(std::get<1>(k));
+    if (!std::get<2>(k).empty()) d += " service " + std::get<2>(k);
+    return d;
+  }
+  static constexpr std::uint64_t kReportedGaps = 10;
+  std::string topic_;
+  std::map<Key, std::uint64_t> next_;
+  std::uint64_t missing_ = 0;
+  std::uint64_t gaps_ = 0;
+};
+
 template <class T>
 int Monitor(rt::ServiceContext& ctx, const Options& o) {
   typename rt::Subscriber<T>::Options so;
@@ -94,6 +149,7 @@ int Monitor(rt::ServiceContext& ctx, const Options& o) {
   rt::LogInfo("monitoring " + name);
 
   Printer printer(o.format);
+  SequenceGaps<T> gaps(name);
   long long printed = 0;
   const auto deadline = o.timeout_s > 0
                             ? std::chrono::steady_clock::now() +
@@ -103,12 +159,14 @@ int Monitor(rt::ServiceContext& ctx, const Options& o) {
   while (!ctx.stop_requested() && (o.count == 0 || printed < o.count)) {
     ctx.signal()->WaitUntil([&] { return ctx.stop_requested() || sub.pending() > 0; }, deadline);
     for (const T& sample : sub.TakeAll()) {
+      gaps.Add(sample);
       printer.Print(mon::ToJson(sample));
       ctx.counters().received++;
       if (o.count > 0 && ++printed >= o.count) break;
     }
     if (std::chrono::steady_clock::now() >= deadline) break;
   }
+  gaps.Report();
   if (o.count > 0 && printed < o.count && !ctx.stop_requested()) {
     rt::LogWarn("timeout: " + std::to_string(printed) + " of " + std::to_string(o.count) +
                 " samples");

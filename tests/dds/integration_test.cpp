@@ -10,6 +10,8 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "harness.h"
 #include "railtwin/runtime/participant.h"
@@ -269,6 +271,44 @@ TEST_F(DdsTest, MonitorFiltersVehicleAndAxleAndPrintsCsv) {
           << lines[static_cast<std::size_t>(i + 1)];
     }
     EXPECT_NE(lines[3].find(",24.0,"), std::string::npos) << lines[3];  // 10*2 + 3 + 0.5*2
+  }
+  ExpectNoShmLeftovers(domain);
+}
+
+// A gap in an instance's sequence_number is reported with the instance and the count; a
+// sequence that goes back (a restarted writer) is not a gap.
+TEST_F(DdsTest, MonitorReportsSequenceGapsPerInstance) {
+  const int domain = TestDomain(36);
+  {
+    rt::Participant p(Config(domain));
+    rt::Publisher<msg::TorqueCommand> pub(p);
+    const std::string err = tmp_.File("monitor.err");
+    // Axle 1: 0 1 2 5 6 (3 and 4 missing); axle 2: 0 1 2 3 0 1 (a restart).
+    const std::vector<std::pair<std::uint16_t, std::vector<std::uint64_t>>> seqs{
+        {1, {0, 1, 2, 5, 6}}, {2, {0, 1, 2, 3, 0, 1}}};
+    rt::ChildProcess monitor(
+        Args({RAILTWIN_MONITOR, "railtwin/torque_command"},
+             Args(CommonArgs(domain), {"--format", "csv", "--count", "11", "--timeout", "10"})),
+        {.env = {}, .stdout_path = tmp_.File("monitor.csv"), .stderr_path = err});
+    ASSERT_TRUE(pub.WaitForMatch(1, 10s));
+    for (const auto& [axle, list] : seqs) {
+      for (const std::uint64_t seq : list) {
+        msg::TorqueCommand c;
+        c.vehicle_id(1);
+        c.axle_index(axle);
+        c.sequence_number(seq);
+        ASSERT_TRUE(pub.Write(c));
+      }
+    }
+    ASSERT_EQ(monitor.Wait(15s), std::optional<int>(0));
+    const std::string log = rt::ReadTextFile(err);
+    EXPECT_NE(log.find("railtwin/torque_command: vehicle 1 axle 1: 2 samples missing before "
+                       "sequence_number 5"),
+              std::string::npos)
+        << log;
+    EXPECT_NE(log.find("railtwin/torque_command: 2 samples missing in 1 gap"), std::string::npos)
+        << log;
+    EXPECT_EQ(log.find("axle 2:"), std::string::npos) << log;
   }
   ExpectNoShmLeftovers(domain);
 }

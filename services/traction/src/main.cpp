@@ -164,8 +164,10 @@ class TractionService {
       }
     }
     if (seq_ % cfg_.state_publish_every == 0) {
+      // Its own counter: a reader finds a lost ControllerState from a gap (docs/topics.md).
+      const ts::StepHeader hs{vehicle_, time_s, step, state_seq_++};
       for (std::size_t i = 0; i < out.axles.size(); ++i) {
-        if (state_pub_.Write(ts::ToControllerState(out, i, gear, h))) ++n;
+        if (state_pub_.Write(ts::ToControllerState(out, i, gear, hs))) ++n;
       }
     }
     ++seq_;
@@ -353,6 +355,7 @@ class TractionService {
   msg::TorqueCommandBatch batch_;
   rt::Publisher<msg::ControllerState> state_pub_;
   std::uint64_t seq_ = 0;
+  std::uint64_t state_seq_ = 0;
   std::uint64_t published_ = 0;
   std::uint64_t out_of_order_ = 0;  // axle states older than the one held (free-running)
   std::uint32_t last_safety_ = ctl::kSafetyNone;

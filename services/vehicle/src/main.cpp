@@ -214,8 +214,10 @@ class VehicleService {
     }
     // Last: a lock-step participant waits for the samples above, observers for this one.
     if (seq_ % static_cast<std::uint64_t>(cfg_.vehicle_state_every) == 0) {
+      // Its own counter: a reader finds a lost VehicleState from a gap (docs/topics.md).
+      const vs::StepHeader hs{vehicle_, h.time_s, k, state_seq_++};
       if (state_pub_.Write(vs::ToVehicleState(plant_.Sim().Model(), plant_.Sim().State(),
-                                              plant_.Sim().Diagnose(), h))) {
+                                              plant_.Sim().Diagnose(), hs))) {
         ++published_;
       }
     }
@@ -393,6 +395,7 @@ class VehicleService {
   rt::PhaseTimes<3> phases_{{"publish", "wait", "integrate"}};
   std::int64_t demand_through_ = -1;  // last lock-step step the published demands cover
   std::uint64_t demand_seq_ = 0;
+  std::uint64_t state_seq_ = 0;
   std::uint64_t seq_ = 0;
   std::uint64_t published_ = 0;
   std::int64_t done_ = 0;
