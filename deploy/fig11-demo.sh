@@ -26,12 +26,22 @@ for exe in "$launch" "$monitor" "$build/services/vehicle/railtwin-vehicle"; do
   [[ -x $exe ]] || { echo "fig11 demo: $exe not built (configure with RAILTWIN_WITH_DDS=ON)" >&2; exit 1; }
 done
 
+# With CAP_SYS_NICE the services and the monitors all run SCHED_FIFO (5.6x real time against
+# 4.0-4.7x): monitors with the normal policy would fall behind FIFO services and lose torque
+# commands (docs/cosimulation.md, "Recorders next to real-time services").
+fifo=() fifo_set=()
+if chrt -f 10 true 2>/dev/null; then
+  fifo=(chrt -f 10)
+  for s in vehicle traction; do
+    fifo_set+=(--set "services.$s.cpu_scheduling_policy=fifo" --set "services.$s.cpu_scheduling_priority=10")
+  done
+fi
 states=$out/vehicle_state.jsonl
 torques=$out/torque_command.csv
-"$monitor" railtwin/vehicle_state --format json --domain "$domain" --timeout 400 \
+"${fifo[@]}" "$monitor" railtwin/vehicle_state --format json --domain "$domain" --timeout 400 \
   >"$states" 2>"$out/monitor-state.log" &
 state_pid=$!
-"$monitor" railtwin/torque_command --format csv --domain "$domain" --timeout 400 \
+"${fifo[@]}" "$monitor" railtwin/torque_command --format csv --domain "$domain" --timeout 400 \
   >"$torques" 2>"$out/monitor-torque.log" &
 torque_pid=$!
 cleanup() { kill "$state_pid" "$torque_pid" 2>/dev/null || true; }
@@ -43,7 +53,7 @@ echo "fig11 demo: vehicle + traction on DDS domain $domain, 95 s of simulated ti
 start=$(date +%s.%N)
 "$launch" "$here/deploy/fig11.yaml" --domain "$domain" --timeout 400 --log-dir "$out/logs" \
   --set "services.vehicle.command+=[--wait-readers, railtwin/vehicle_state=1]" \
-  --set "services.traction.command+=[--wait-readers, railtwin/torque_command=1]" \
+  --set "services.traction.command+=[--wait-readers, railtwin/torque_command=1]" "${fifo_set[@]}" \
   >"$out/launch.log" 2>&1 || { echo "fig11 demo: the launch failed, see $out/launch.log" >&2; exit 1; }
 end=$(date +%s.%N)
 sleep 0.5

@@ -9,10 +9,10 @@ stop_grace_s: 3
 services:
   # The axle states as one batch per step and each service on a CPU of its own, as in
   # deploy/twin.yaml; the commands stay per axle (the demo's monitor records
-  # railtwin/torque_command). Not the real-time policy of twin.yaml: with both CPUs taken by
-  # FIFO services (9.0x real time) the demo's monitors, normal processes, fell behind and the
-  # torque monitor lost commands (172 851 of 190 002 recorded) once traction's history of 16
-  # per axle had moved on; with the normal policy 4.0x and every command recorded.
+  # railtwin/torque_command). Not the real-time policy of twin.yaml by default: with both CPUs
+  # taken by FIFO services (9.0x real time) monitors with the normal policy fell behind and
+  # lost torque commands (172 851 of 190 002 recorded) once traction's history of 16 per axle
+  # had moved on. deploy/fig11-demo.sh runs services and monitors FIFO where it may (5.6x).
   - name: vehicle
     command: [railtwin-vehicle, --domain, "${domain_id}", --scenario,
               "${launch_dir}/scenarios/fig11-distributed.yaml", --commanded-axles, "1", "2",
