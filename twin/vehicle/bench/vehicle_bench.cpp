@@ -110,7 +110,8 @@ rv::VehicleModel DemoModel() {
 // start (mu_max 2 Q r0) + the controller's 12 Hz test signal of +-180 N m at the motor
 // (x gear ratio) + uniform noise of +-25 N m (std::mt19937_64, seed 1), new every step. The
 // counters are per 1 ms step: time_per_step (CPU seconds, 40u = 40 us) and CVODE's internal steps,
-// rhs evaluations, Newton matrix setups (LU), Jacobians and error-test failures.
+// rhs evaluations, Newton matrix setups (LU), Jacobians and error-test failures; restarts is the
+// run's total of integrator restarts (new epochs of the hold offsets).
 void BM_LockStepAdaptive(benchmark::State& state) {
   const auto model = DemoModel();
   const auto x0 = model.InitialState(5.0, 0.0);
