@@ -14,6 +14,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace railtwin::vehicle {
 namespace {
@@ -308,21 +309,20 @@ struct Simulator::Impl {
 
   // CVODE's counters since the last restart plus those before it.
   SolverStats Stats() const {
+    using Getter = int (*)(void*, long*);
+    static constexpr std::pair<Getter, long SolverStats::*> kCounters[] = {
+        {&CVodeGetNumSteps, &SolverStats::steps},
+        {&CVodeGetNumRhsEvals, &SolverStats::rhs_evals},
+        {&CVodeGetNumJacEvals, &SolverStats::jac_evals},
+        {&CVodeGetNumLinSolvSetups, &SolverStats::lin_setups},
+        {&CVodeGetNumErrTestFails, &SolverStats::err_test_fails},
+        {&CVodeGetNumNonlinSolvConvFails, &SolverStats::nonlin_conv_fails}};
     SolverStats s = stats_before_reinit;
-    void* m = mem.get();
-    long v = 0;
-    CVodeGetNumSteps(m, &v);
-    s.steps += v;
-    CVodeGetNumRhsEvals(m, &v);
-    s.rhs_evals += v;
-    CVodeGetNumJacEvals(m, &v);
-    s.jac_evals += v;
-    CVodeGetNumLinSolvSetups(m, &v);
-    s.lin_setups += v;
-    CVodeGetNumErrTestFails(m, &v);
-    s.err_test_fails += v;
-    CVodeGetNumNonlinSolvConvFails(m, &v);
-    s.nonlin_conv_fails += v;
+    for (const auto& [get, field] : kCounters) {
+      long v = 0;
+      get(mem.get(), &v);
+      s.*field += v;
+    }
     return s;
   }
 };
