@@ -41,8 +41,8 @@ using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDelete
 using SolverPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, SolverDeleter>;
 using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
 
-// Largest hold offsets (Simulator::Impl) before a new epoch: far below where rounding of
-// y~ = y - offset would matter (about 1e-14 of the tolerances).
+// Largest hold offsets (Simulator::Impl) before a new epoch. Rounding y~ = y - offset then
+// costs at most 1e-15 rad/s and 1e-16 rad, below 1e-8 of the absolute tolerances (AbsTol).
 constexpr double kMaxRotorOffset_radps = 10.0;
 constexpr double kMaxTwistOffset_rad = 1.0;
 
