@@ -26,7 +26,7 @@ for exe in "$launch" "$monitor" "$build/services/vehicle/railtwin-vehicle"; do
   [[ -x $exe ]] || { echo "fig11 demo: $exe not built (configure with RAILTWIN_WITH_DDS=ON)" >&2; exit 1; }
 done
 
-# With CAP_SYS_NICE the services and the monitors all run SCHED_FIFO (5.6x real time against
+# With CAP_SYS_NICE the services and the monitors all run SCHED_FIFO (5.6-8.3x real time against
 # 4.0-4.7x): monitors with the normal policy would fall behind FIFO services and lose torque
 # commands (docs/cosimulation.md, "Recorders next to real-time services").
 fifo=() fifo_set=()

@@ -12,7 +12,7 @@ services:
   # railtwin/torque_command). Not the real-time policy of twin.yaml by default: with both CPUs
   # taken by FIFO services (9.0x real time) monitors with the normal policy fell behind and
   # lost torque commands (172 851 of 190 002 recorded) once traction's history of 16 per axle
-  # had moved on. deploy/fig11-demo.sh runs services and monitors FIFO where it may (5.6x).
+  # had moved on. deploy/fig11-demo.sh runs services and monitors FIFO where it may (5.6-8.3x).
   - name: vehicle
     command: [railtwin-vehicle, --domain, "${domain_id}", --scenario,
               "${launch_dir}/scenarios/fig11-distributed.yaml", --commanded-axles, "1", "2",
