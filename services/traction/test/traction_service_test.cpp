@@ -343,8 +343,6 @@ TEST(TractionService, LockstepAnswersEveryStepLikeTheControllerInProcess) {
 
 TEST(TractionService, LockstepWaitsForTheDemandTaggedWithEachStep) { RunLockstep(28, true); }
 
-// An estimate published before the service starts (latched) reaches it, and in baseline mode
-// its creep_opt becomes the creep set-point.
 // wait_readers: traction does not start while the listed readers are missing, and ends with a
 // timeout that names the topic if they never come.
 TEST(TractionService, ReadersThatNeverComeEndTheRunWithATimeout) {
@@ -365,6 +363,8 @@ TEST(TractionService, ReadersThatNeverComeEndTheRunWithATimeout) {
       << err;
 }
 
+// An estimate published before the service starts (latched) reaches it, and in baseline mode
+// its creep_opt becomes the creep set-point.
 TEST(TractionService, LatchedAdhesionEstimateSetsTheBaselineCreepSetpoint) {
   const int domain = dds_test::TestDomain(27);
   dds_test::TempDir dir;
