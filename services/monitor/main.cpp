@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <tuple>
+#include <utility>
 
 #include "json_codec.h"
 #include "railtwin/runtime/log.h"
