@@ -129,6 +129,36 @@ inline std::vector<std::string> LeakedShmFiles(
   return leaked;
 }
 
+// The Fast DDS files in /dev/shm that process `pid` has a share in: the segments and ports whose
+// "_el" (exclusive) or "_sl" (shared) lock file it holds open (their base names). Taken before a
+// SIGKILL, they name what the killed process leaves behind.
+inline std::set<std::string> OwnedShmFiles(pid_t pid) {
+  namespace fs = std::filesystem;
+  std::set<std::string> owned;
+  std::error_code ec;
+  for (const auto& fd : fs::directory_iterator("/proc/" + std::to_string(pid) + "/fd", ec)) {
+    const fs::path target = fs::read_symlink(fd.path(), ec);
+    if (ec || target.parent_path() != "/dev/shm") continue;
+    const std::string name = target.filename().string();
+    if (name.rfind("fastrtps_", 0) == 0 && name.size() > 3 &&
+        (name.compare(name.size() - 3, 3, "_el") == 0 ||
+         name.compare(name.size() - 3, 3, "_sl") == 0)) {
+      owned.insert(name.substr(0, name.size() - 3));
+    }
+  }
+  return owned;
+}
+
+// Removes a segment or port of a dead process with its companion files (what
+// `fastdds shm clean` removes for it).
+inline void RemoveShmFiles(const std::string& base) {
+  std::error_code ec;
+  for (const std::string& name :
+       {base, base + "_el", base + "_sl", base + "_mutex", "sem." + base + "_mutex"}) {
+    std::filesystem::remove("/dev/shm/" + name, ec);
+  }
+}
+
 // Temporary directory removed at scope exit.
 class TempDir {
  public:

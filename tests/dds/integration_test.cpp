@@ -4,12 +4,14 @@
 #include <signal.h>
 #include <nlohmann/json.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -310,6 +312,88 @@ TEST_F(DdsTest, MonitorReportsSequenceGapsPerInstance) {
         << log;
     EXPECT_EQ(log.find("axle 2:"), std::string::npos) << log;
   }
+  ExpectNoShmLeftovers(domain);
+}
+
+// A reader killed with SIGKILL leaves its shared-memory ports behind, and the live writer keeps
+// its mapping of them. Fast DDS would give the restarted reader the same port numbers and remove
+// and recreate the ports under the writer, which then writes into the removed ones: the
+// restarted reader hears nothing. The runtime keeps a new participant off the dead ports
+// (participant.cpp, DeadShmPorts; docs/deployment.md, "Restarts and shared memory"): eight
+// monitors in a row, each killed while it receives at 4 kHz, and each next one receives again.
+// Shared memory and UDP, as deployed: with shared memory alone, discovery runs through the
+// host's shared multicast port, of which every killed monitor stays a listener, and a later
+// monitor was at times not discovered at all.
+TEST_F(DdsTest, ReaderRestartedAfterSigkillReceivesOverSharedMemoryAgain) {
+  const int domain = TestDomain(37);
+  // The repository's QoS file with a 1 s participant lease: the killed monitors' readers are
+  // dropped by the writer within seconds, so none is left when its DataWriter is deleted (Fast
+  // DDS 2.9 was seen to spin for minutes deleting a reliable writer that several dead readers
+  // still matched).
+  std::string qos = rt::ReadTextFile(rt::DefaultQosFile());
+  const std::string anchor = "<profiles>";
+  ASSERT_NE(qos.find(anchor), std::string::npos);
+  qos.insert(qos.find(anchor) + anchor.size(), R"(
+    <participant profile_name="railtwin.participant">
+      <rtps><builtin><discovery_config>
+        <leaseDuration><sec>1</sec><nanosec>0</nanosec></leaseDuration>
+        <leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>
+      </discovery_config></builtin></rtps>
+    </participant>)");
+  const std::string qos_file = tmp_.File("qos.xml");
+  std::ofstream(qos_file) << qos;
+  std::set<std::string> dead;  // segments and ports of the killed monitors
+  {
+    rt::ParticipantConfig c = Config(domain);  // shared memory + UDP, as on one host
+    c.qos_file = qos_file;
+    rt::Participant p(c);
+    rt::Publisher<msg::AxleState> pub(p);
+    std::atomic<bool> stop{false};
+    std::thread writer([&] {
+      msg::AxleState s;
+      s.vehicle_id(1);
+      for (std::uint64_t k = 0; !stop.load(); ++k) {
+        s.axle_index(static_cast<std::uint16_t>(1 + k % 4));
+        s.sequence_number(k / 4);
+        pub.Write(s);
+        std::this_thread::sleep_for(250us);
+      }
+    });
+    for (int round = 0; round < 8; ++round) {
+      SCOPED_TRACE("monitor " + std::to_string(round));
+      const std::string out = tmp_.File("monitor-" + std::to_string(round) + ".csv");
+      const std::string err = tmp_.File("monitor-" + std::to_string(round) + ".err");
+      rt::ChildProcess monitor(
+          {RAILTWIN_MONITOR, "railtwin/axle_state", "--domain", std::to_string(domain),
+           "--transport", "default", "--qos-file", qos_file, "--log-level", "info", "--format",
+           "csv", "--timeout", "60"},
+          {.env = {}, .stdout_path = out, .stderr_path = err});
+      const auto lines = [&] { return Lines(rt::ReadTextFile(out)).size(); };
+      const auto until = std::chrono::steady_clock::now() + 10s;
+      while (lines() < 400 && std::chrono::steady_clock::now() < until) {
+        std::this_thread::sleep_for(50ms);
+      }
+      EXPECT_GE(lines(), 400u) << "the monitor received nothing within 10 s\n"
+                               << rt::ReadTextFile(err);
+      if (round > 0) {
+        EXPECT_NE(rt::ReadTextFile(err).find("of dead processes on domain " +
+                                             std::to_string(domain) + " left alone"),
+                  std::string::npos)
+            << rt::ReadTextFile(err);
+      }
+      const std::set<std::string> owned = OwnedShmFiles(monitor.pid());
+      EXPECT_FALSE(owned.empty());
+      dead.insert(owned.begin(), owned.end());
+      monitor.Signal(SIGKILL);
+      EXPECT_EQ(monitor.Wait(5s), std::optional<int>(128 + SIGKILL));
+      if (HasFailure()) break;
+    }
+    stop = true;
+    writer.join();
+    std::this_thread::sleep_for(3s);  // three leases: the dead readers are dropped
+  }
+  // What railtwin-shm-clean removes on a host once no service runs.
+  for (const std::string& f : dead) RemoveShmFiles(f);
   ExpectNoShmLeftovers(domain);
 }
 

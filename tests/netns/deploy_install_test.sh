@@ -101,10 +101,13 @@ for host in onboard-loco1 depot control; do
     cp -L /bin/sh "$root/bin/sh"
     fds="$(command -v fast-discovery-server || true)"
     if [[ -n "$fds" ]]; then cp -L "$fds" "$root/usr/bin/fast-discovery-server"; fi
-    out="$(systemd-analyze verify --root="$root" --man=no railtwin.target "${units[@]}" 2>&1)"
+    fdt="$(command -v fastdds || true)"
+    if [[ -n "$fdt" ]]; then cp -L "$fdt" "$root/usr/bin/fastdds"; fi
+    out="$(systemd-analyze verify --root="$root" --man=no railtwin.target railtwin-shm-clean.service \
+      "${units[@]}" 2>&1)"
     rc=$?
     [[ $rc -eq 0 && -z "$out" ]] || fail "$host: systemd-analyze verify (rc $rc): $out"
-    echo "  systemd-analyze verify: ${units[*]} railtwin.target clean"
+    echo "  systemd-analyze verify: ${units[*]} railtwin-shm-clean.service railtwin.target clean"
   else
     echo "  systemd-analyze not installed: unit verification skipped"
   fi

@@ -22,11 +22,14 @@
 #     traction, estimator and recorder; the recorder's run file in /var/lib/railtwin/record grows;
 #   - railtwin-traction@badkey (a YAML with an unknown key) exits 2 and is not restarted
 #     (RestartPreventExitStatus=2); railtwin-traction@absent (no YAML) is not started;
-#   - SIGKILL of the main process of railtwin-traction@loco1 (Restart=always),
-#     railtwin-vehicle@loco1 (Restart=on-failure) and railtwin-discovery@0: systemd restarts each
-#     (NRestarts +1, a new main PID) and the data flows again;
+#   - railtwin-shm-clean ran before the services of each host and stays active while they run;
+#   - SIGKILL of the main process of railtwin-traction@loco1 (Restart=always; twice: a restarted
+#     reader's shared-memory port is taken over again), railtwin-vehicle@loco1
+#     (Restart=on-failure) and railtwin-discovery@0: systemd restarts each (NRestarts +1, a new
+#     main PID) and the data flows again, without railtwin-shm-clean running again;
 #   - systemctl stop railtwin.target: every unit inactive, every railtwin service exited 0 on
-#     SIGTERM; systemctl poweroff ends each container; no process is left in the cgroups.
+#     SIGTERM, railtwin-shm-clean stopped with them; systemctl poweroff ends each container; no
+#     process is left in the cgroups.
 # Exit 77 (skipped, the reason printed) when systemd cannot be booted here: not root, no
 # systemd/unshare/nsenter, no writable cgroup2 hierarchy, no overlayfs, or the manager does not
 # come up. Every wait has a timeout; on any exit the containers are killed (unshare --kill-child),
@@ -140,7 +143,7 @@ cg2="$(awk '$9 == "cgroup2" { print $5; exit }' /proc/self/mountinfo)"
 
 # The hosts (servers first), their addresses (host.env) and unit instances (units).
 hosts=(depot control onboard-loco1)
-declare -A addr units pid1 outer
+declare -A addr units pid1 outer clean_start
 for h in "${hosts[@]}"; do
   addr[$h]="$(sed -n 's/.*--interface \([0-9.]*\).*/\1/p' "$src/deploy/hosts/$h/host.env")"
   [[ -n "${addr[$h]}" ]] || { echo "FAIL: no --interface in deploy/hosts/$h/host.env"; exit 1; }
@@ -309,6 +312,16 @@ for h in "${hosts[@]}"; do
   done
   echo "$h: systemctl start railtwin.target: ${units[$h]}active, as user railtwin"
 done
+# railtwin-shm-clean (wanted by every service unit) ran once, before them, and stays active.
+for h in "${hosts[@]}"; do
+  code="$(show "$h" railtwin-shm-clean ActiveState)/$(show "$h" railtwin-shm-clean Result)"
+  [[ "$code" == active/success ]] || fail "$h: railtwin-shm-clean ActiveState/Result $code"
+  clean_start[$h]="$(show "$h" railtwin-shm-clean ExecMainStartTimestampMonotonic)"
+  first="$(show "$h" "${units[$h]%% *}" ExecMainStartTimestampMonotonic)"
+  ((clean_start[$h] > 0 && clean_start[$h] < first)) ||
+    fail "$h: railtwin-shm-clean started at ${clean_start[$h]} us, ${units[$h]%% *} at $first us"
+done
+echo "every host: railtwin-shm-clean ran before the services, active/success"
 if [[ $realtime == true ]]; then
   pid="$(show onboard-loco1 railtwin-vehicle@loco1 MainPID)"
   sched="$(inside onboard-loco1 awk '{print $41, $40}' "/proc/$pid/stat")"
@@ -389,8 +402,8 @@ code="$(show onboard-loco1 railtwin-traction@absent ConditionResult)/$(show onbo
 echo "onboard-loco1: railtwin-traction@absent (no YAML): not started (ConditionPathExists)"
 
 # SIGKILL of a main process: systemd restarts the unit (RestartSec).
-for hu in onboard-loco1/railtwin-traction@loco1 onboard-loco1/railtwin-vehicle@loco1 \
-  depot/railtwin-discovery@0; do
+for hu in onboard-loco1/railtwin-traction@loco1 onboard-loco1/railtwin-traction@loco1 \
+  onboard-loco1/railtwin-vehicle@loco1 depot/railtwin-discovery@0; do
   h="${hu%%/*}" u="${hu#*/}"
   old="$(show "$h" "$u" MainPID)"
   n="$(show "$h" "$u" NRestarts)"
@@ -406,6 +419,13 @@ for hu in onboard-loco1/railtwin-traction@loco1 onboard-loco1/railtwin-vehicle@l
   echo "$h: SIGKILL of $u (PID $old): restarted by systemd (NRestarts $((n + 1)), PID $new)"
   expect_flow "after the restart of $u"
 done
+# A service's restart does not clean: its live peers still map its old port (docs/deployment.md).
+for h in "${hosts[@]}"; do
+  again="$(show "$h" railtwin-shm-clean ExecMainStartTimestampMonotonic)"
+  [[ "$again" == "${clean_start[$h]}" ]] ||
+    fail "$h: railtwin-shm-clean ran again (${clean_start[$h]} -> $again us) while services ran"
+done
+echo "every host: railtwin-shm-clean not run again by the restarts"
 
 # Stop, servers last: SIGTERM, every railtwin service exits 0 (exit code 0, Result success).
 for h in onboard-loco1 depot control; do
@@ -423,7 +443,9 @@ for h in onboard-loco1 depot control; do
       *) [[ "$code" == 1/0/success ]] ;;  # CLD_EXITED, status 0
     esac || fail "$h: $u stopped with ExecMainCode/ExecMainStatus/Result $code: $(inside "$h" journalctl -u "$u" --no-pager -n 20)"
   done
-  echo "$h: systemctl stop railtwin.target: ${units[$h]}inactive, exit 0"
+  code="$(show "$h" railtwin-shm-clean ActiveState)"
+  [[ "$code" == inactive ]] || fail "$h: railtwin-shm-clean $code after the last service stopped"
+  echo "$h: systemctl stop railtwin.target: ${units[$h]}inactive, exit 0; railtwin-shm-clean inactive"
 done
 
 # Power off: systemd stops everything and process 1 exits, which ends the container.

@@ -4,6 +4,9 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
@@ -12,10 +15,12 @@
 #include <filesystem>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <stdexcept>
 
 #include "dds_impl.h"
+#include "railtwin/runtime/log.h"
 
 #ifndef RAILTWIN_DEFAULT_QOS_FILE
 #define RAILTWIN_DEFAULT_QOS_FILE "deploy/qos/railtwin_qos.xml"
@@ -97,6 +102,64 @@ std::string DefaultQosFile() {
 
 namespace detail {
 namespace {
+
+// The shared-memory ports of dead processes on one domain, locked for as long as this object
+// lives. A port's "_el" file is locked by the live process that reads from the port; one that can
+// be locked has lost its reader. Fast DDS 2.9 would take such a port over for a new participant
+// that gets the dead one's port number (a restarted service does): it removes the port and
+// creates it anew, while every live writer that had sent to the dead reader keeps writing into
+// its mapping of the removed one, so the new participant would receive nothing from them. Held
+// locks make Fast DDS see the ports as in use and give the new participant other port numbers,
+// which the writers then open afresh. The files stay (railtwin-shm-clean removes them when no
+// service runs; docs/deployment.md, "Restarts and shared memory").
+class DeadShmPorts {
+ public:
+  explicit DeadShmPorts(int domain_id) {
+    namespace fs = std::filesystem;
+    const std::string prefix = "fastrtps_port";
+    const std::string suffix = "_el";
+    const int first = 7400 + 250 * domain_id;  // RTPS port mapping: 250 ports per domain
+    std::error_code ec;
+    for (const auto& f : fs::directory_iterator("/dev/shm", ec)) {
+      const std::string name = f.path().filename().string();
+      if (name.size() <= prefix.size() + suffix.size() || name.rfind(prefix, 0) != 0 ||
+          name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) {
+        continue;
+      }
+      const std::string digits =
+          name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+      if (digits.empty() || digits.size() > 5 ||
+          digits.find_first_not_of("0123456789") != std::string::npos) {
+        continue;
+      }
+      const int port = std::stoi(digits);
+      if (port < first || port >= first + 250) continue;
+      const int fd = ::open(f.path().c_str(), O_RDONLY | O_CLOEXEC);
+      if (fd < 0) continue;
+      if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+        fds_.push_back(fd);
+        ports_.push_back(port);
+      } else {
+        ::close(fd);  // a live reader holds it
+      }
+    }
+    std::sort(ports_.begin(), ports_.end());
+  }
+  ~DeadShmPorts() {
+    for (const int fd : fds_) {
+      ::flock(fd, LOCK_UN);
+      ::close(fd);
+    }
+  }
+  DeadShmPorts(const DeadShmPorts&) = delete;
+  DeadShmPorts& operator=(const DeadShmPorts&) = delete;
+
+  const std::vector<int>& ports() const { return ports_; }
+
+ private:
+  std::vector<int> fds_;
+  std::vector<int> ports_;
+};
 
 // Optional participant profile of the QoS file (ParticipantConfig::qos_file).
 constexpr const char* kParticipantProfile = "railtwin.participant";
@@ -205,7 +268,20 @@ ParticipantImpl::ParticipantImpl(const ParticipantConfig& cfg) : config(cfg) {
       break;
   }
 
-  participant = factory->create_participant(config.domain_id, pqos);
+  {
+    std::optional<DeadShmPorts> dead;
+    if (config.transport != Transport::kUdp) {
+      dead.emplace(config.domain_id);
+      if (!dead->ports().empty()) {
+        std::string list;
+        for (const int port : dead->ports())
+          list += (list.empty() ? "" : ", ") + std::to_string(port);
+        LogInfo("shared memory: ports " + list + " of dead processes on domain " +
+                std::to_string(config.domain_id) + " left alone (a new participant takes others)");
+      }
+    }
+    participant = factory->create_participant(config.domain_id, pqos);
+  }
   if (participant == nullptr) {
     throw std::runtime_error("DDS participant could not be created on domain " +
                              std::to_string(config.domain_id));
