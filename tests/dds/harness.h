@@ -16,6 +16,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "railtwin/runtime/participant.h"
 #include "railtwin/runtime/process.h"
 #include "railtwin/runtime/reflect.h"
 
@@ -60,14 +61,8 @@ void Fill(T& value, int& counter) {
 // not one of domain `domain`'s (7400 + 250 domain ... + 249, the RTPS port mapping): it belongs
 // to another test running at the same time, whose processes may be killed on purpose.
 inline bool PortOfAnotherDomain(const std::string& name, int domain) {
-  const std::string prefix = "fastrtps_port";
-  const auto at = name.find(prefix);
-  if (at == std::string::npos) return false;
-  const std::string digits = name.substr(at + prefix.size(), 5);
-  if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) return false;
-  const int port = std::stoi(digits);
-  const int first = 7400 + 250 * domain;
-  return port < first || port >= first + 250;
+  const std::optional<int> port = runtime::ShmPortOfFile(name);
+  return port && !runtime::PortOfDomain(*port, domain);
 }
 
 // Files in /dev/shm that Fast DDS created since `since` and no live process maps (port files

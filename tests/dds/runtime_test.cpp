@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 
@@ -92,6 +93,19 @@ TEST(Config, RejectsInvalidValuesNamingTheField) {
   rt::ParticipantConfig missing;
   missing.qos_file = "/nonexistent/qos.xml";
   EXPECT_THROW(rt::Participant{missing}, std::runtime_error);
+}
+
+TEST(ShmFiles, PortNumberAndDomainFromTheFileName) {
+  EXPECT_EQ(rt::ShmPortOfFile("fastrtps_port17410_el"), std::optional<int>(17410));
+  EXPECT_EQ(rt::ShmPortOfFile("fastrtps_port7411"), std::optional<int>(7411));
+  EXPECT_EQ(rt::ShmPortOfFile("sem.fastrtps_port7400_mutex"), std::optional<int>(7400));
+  EXPECT_EQ(rt::ShmPortOfFile("fastrtps_0f873dbcc440df29_el"), std::nullopt);  // a segment
+  EXPECT_EQ(rt::ShmPortOfFile("fastrtps_port_el"), std::nullopt);
+  EXPECT_TRUE(rt::PortOfDomain(7400, 0));
+  EXPECT_TRUE(rt::PortOfDomain(7649, 0));
+  EXPECT_FALSE(rt::PortOfDomain(7650, 0));
+  EXPECT_TRUE(rt::PortOfDomain(7650, 1));
+  EXPECT_FALSE(rt::PortOfDomain(7399, 0));
 }
 
 TEST(Qos, ProfilesFromDeployXmlGiveTheDocumentedPolicies) {

@@ -93,6 +93,17 @@ void ParticipantConfig::Validate() const {
   }
 }
 
+std::optional<int> ShmPortOfFile(std::string_view name) {
+  constexpr std::string_view kPrefix = "fastrtps_port";
+  const std::size_t at = name.find(kPrefix);
+  if (at == std::string_view::npos) return std::nullopt;
+  const std::string_view rest = name.substr(at + kPrefix.size());
+  std::size_t n = 0;
+  while (n < rest.size() && n < 5 && rest[n] >= '0' && rest[n] <= '9') ++n;
+  if (n == 0) return std::nullopt;
+  return std::stoi(std::string(rest.substr(0, n)));
+}
+
 std::string DefaultQosFile() {
   if (const char* env = std::getenv("RAILTWIN_QOS_FILE"); env != nullptr && *env != '\0') {
     return env;
@@ -115,30 +126,19 @@ namespace {
 class DeadShmPorts {
  public:
   explicit DeadShmPorts(int domain_id) {
-    namespace fs = std::filesystem;
-    const std::string prefix = "fastrtps_port";
-    const std::string suffix = "_el";
-    const int first = 7400 + 250 * domain_id;  // RTPS port mapping: 250 ports per domain
     std::error_code ec;
-    for (const auto& f : fs::directory_iterator("/dev/shm", ec)) {
+    for (const auto& f : std::filesystem::directory_iterator("/dev/shm", ec)) {
       const std::string name = f.path().filename().string();
-      if (name.size() <= prefix.size() + suffix.size() || name.rfind(prefix, 0) != 0 ||
-          name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) {
+      const std::optional<int> port = ShmPortOfFile(name);
+      if (!port || name != "fastrtps_port" + std::to_string(*port) + "_el" ||
+          !PortOfDomain(*port, domain_id)) {
         continue;
       }
-      const std::string digits =
-          name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
-      if (digits.empty() || digits.size() > 5 ||
-          digits.find_first_not_of("0123456789") != std::string::npos) {
-        continue;
-      }
-      const int port = std::stoi(digits);
-      if (port < first || port >= first + 250) continue;
       const int fd = ::open(f.path().c_str(), O_RDONLY | O_CLOEXEC);
       if (fd < 0) continue;
       if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
         fds_.push_back(fd);
-        ports_.push_back(port);
+        ports_.push_back(*port);
       } else {
         ::close(fd);  // a live reader holds it
       }

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -50,6 +51,16 @@ struct ParticipantConfig {
 
 // The default QoS file path (see ParticipantConfig::qos_file).
 std::string DefaultQosFile();
+
+// The port number in the name of a Fast DDS shared-memory port file ("fastrtps_port<N>" and its
+// companions "..._el", "sem...._mutex"), or nullopt for any other name.
+std::optional<int> ShmPortOfFile(std::string_view name);
+// True when `port` is one of domain `domain_id`'s (7400 + 250 domain ... + 249, the RTPS port
+// mapping).
+inline bool PortOfDomain(int port, int domain_id) {
+  const int first = 7400 + 250 * domain_id;
+  return port >= first && port < first + 250;
+}
 
 // Owns a DDS DomainParticipant with one DDS publisher and one DDS subscriber. Publishers and
 // subscribers created from it keep the underlying participant alive, so destruction order of
