@@ -191,22 +191,29 @@ struct Simulator::Impl {
   SolverStats stats_before_reinit;          // counters of the integrations before a restart
 
   void Offset(double time, std::array<double, kAxles>& phi, std::array<double, kAxles>& psi) const {
-    const double tau = time - seg_t;
+    OffsetAfter(time - seg_t, phi, psi);
+  }
+  // The offsets tau after the start of the current step.
+  void OffsetAfter(double tau, std::array<double, kAxles>& phi,
+                   std::array<double, kAxles>& psi) const {
     for (int k = 0; k < kAxles; ++k) {
       phi[k] = phi0[k] + slope[k] * tau;
       psi[k] = psi0[k] + (phi0[k] + 0.5 * slope[k] * tau) * tau;
     }
   }
-  // Physical state from CVODE's variables at time.
-  void ToPhysical(double time, const double* y_tilde, std::array<double, kStateSize>& out) const {
+  // Physical state from CVODE's variables at time; returns the rotor offsets phi (0 without
+  // offsets).
+  std::array<double, kAxles> ToPhysical(double time, const double* y_tilde,
+                                        std::array<double, kStateSize>& out) const {
     std::copy(y_tilde, y_tilde + kStateSize, out.begin());
-    if (!offsets) return;
     std::array<double, kAxles> phi{}, psi{};
+    if (!offsets) return phi;
     Offset(time, phi, psi);
     for (int k = 0; k < kAxles; ++k) {
       out[StateIndex::RotorSpeed(k)] += phi[k];
       out[StateIndex::Twist(k)] += psi[k];
     }
+    return phi;
   }
 
   // Difference-quotient Jacobian kept between Newton matrix updates (Eigen solver only).
@@ -265,14 +272,12 @@ struct Simulator::Impl {
   static int Rhs(realtype t, N_Vector y, N_Vector ydot, void* user) {
     auto* self = static_cast<Impl*>(user);
     try {
-      self->ToPhysical(t, N_VGetArrayPointer(y), self->x_eval);
+      const auto phi = self->ToPhysical(t, N_VGetArrayPointer(y), self->x_eval);
       const std::span<const double> x(self->x_eval);
       const std::span<double> dx(N_VGetArrayPointer(ydot), kStateSize);
       const AxleTorques u = self->fn ? (*self->fn)(t, x) : self->held;
       self->model.Derivatives(t, x, u, dx);
       if (self->offsets) {
-        std::array<double, kAxles> phi{}, psi{};
-        self->Offset(t, phi, psi);
         for (int k = 0; k < kAxles; ++k) {
           dx[StateIndex::RotorSpeed(k)] -= self->slope[k];
           dx[StateIndex::Twist(k)] -= phi[k];
@@ -451,13 +456,13 @@ StepResult Simulator::Step(const AxleTorques& torque_Nm, double dt_s) {
     m.psi0 = {};
   }
   m.seg_t = m.t;
+  for (int k = 0; k < kAxles; ++k) m.slope[k] = (torque_Nm[k] - m.ref_Nm[k]) / j_rotor;
+  std::array<double, kAxles> phi_end{}, psi_end{};
+  m.OffsetAfter(dt_s, phi_end, psi_end);
   bool large = false;
   for (int k = 0; k < kAxles; ++k) {
-    m.slope[k] = (torque_Nm[k] - m.ref_Nm[k]) / j_rotor;
-    const double phi_end = m.phi0[k] + m.slope[k] * dt_s;
-    const double psi_end = m.psi0[k] + (m.phi0[k] + 0.5 * m.slope[k] * dt_s) * dt_s;
-    large = large || std::abs(phi_end) > kMaxRotorOffset_radps ||
-            std::abs(psi_end) > kMaxTwistOffset_rad;
+    large = large || std::abs(phi_end[k]) > kMaxRotorOffset_radps ||
+            std::abs(psi_end[k]) > kMaxTwistOffset_rad;
   }
   if (large) {
     // A new epoch, ref = the torque of this step: one restart of the integrator (order 1, new
