@@ -5,8 +5,8 @@ option(RAILTWIN_WITH_DDS "Build the Fast DDS services (idl/, services/ DDS parts
 option(RAILTWIN_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(RAILTWIN_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)
 option(RAILTWIN_WERROR "Treat warnings as errors" OFF)
-set(RAILTWIN_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data"
-    CACHE PATH "Reference data folder (shared/data beside the repository)")
+set(RAILTWIN_REFERENCE_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data"
+    CACHE PATH "Reference data folder (CONTACT results with their provenance, tests/data)")
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

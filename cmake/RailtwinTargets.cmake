@@ -17,7 +17,7 @@ function(railtwin_test name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE
-    RAILTWIN_SHARED_DATA_DIR="${RAILTWIN_SHARED_DATA_DIR}"
+    RAILTWIN_REFERENCE_DATA_DIR="${RAILTWIN_REFERENCE_DATA_DIR}"
     RAILTWIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   railtwin_warnings(${name})
   set(labels unit)

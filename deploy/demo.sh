@@ -77,20 +77,13 @@ run fig6-sbb460-wet-40kmh "Fig. 6: SBB Re 460, wet rail, V = 40 km/h" \
 # CONTACT's modified FASTSIM fitted to the same measurements (tractcurv example, series 4, same
 # contact), converted to mu_x = F_x/Q with railtwin's sign (CONTACT reports -F_x).
 ref=$out/CONTACT-modified-FASTSIM-tractcurv.csv
-data=${RAILTWIN_SHARED_DATA_DIR:-}
-if [[ -z $data && -f $build/CMakeCache.txt ]]; then
-  data=$(sed -n 's/^RAILTWIN_SHARED_DATA_DIR:[A-Z]*=//p' "$build/CMakeCache.txt")
-fi
-data=${data:-$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/../shared/data}
-reference=()
-if [[ -f $data/contact/tractcurv-series.csv ]]; then
-  awk -F, 'BEGIN { print "sx,mu_x" } $1 == 4 { printf "%s,%.6f\n", $2, -$3 / 106700 }' \
-    "$data/contact/tractcurv-series.csv" >"$ref"
-  reference=(--reference "$ref")
-fi
+data=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tests/data
+awk -F, 'BEGIN { print "sx,mu_x" } $1 == 4 { printf "%s,%.6f\n", $2, -$3 / 106700 }' \
+  "$data/contact/tractcurv-series.csv" >"$ref"
+reference=(--reference "$ref")
 run fig7-eurosprinter-36kmh "Fig. 7: Siemens Eurosprinter 127 001, V = 36 km/h" \
   --params eurosprinter-36kmh --speed-kmh 36 --from 0 --to 0.25 --step 0.0005 \
-  ${reference[@]+"${reference[@]}"}
+  "${reference[@]}"
 
 echo
 echo "demo: plots, curves (CSV) and optimum tables written to $out"

@@ -13,4 +13,8 @@ if(RAILTWIN_BUILD_TESTS)
   add_test(NAME format_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format-check.sh
                                      ${PROJECT_SOURCE_DIR})
   set_tests_properties(format_check PROPERTIES LABELS unit SKIP_RETURN_CODE 77)
+  # A fresh clone is the whole product: nothing names a path beside the repository.
+  add_test(NAME self_contained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/self-contained-check.sh
+                                       ${PROJECT_SOURCE_DIR})
+  set_tests_properties(self_contained PROPERTIES LABELS unit SKIP_RETURN_CODE 77)
 endif()

@@ -1,5 +1,5 @@
 // Polach's method: 1999 with spin and the 2005 traction extension (see polach.h and
-// shared/docs/physics.md). Forces are returned along the creepage: the printed formulas carry a
+// docs/physics.md). Forces are returned along the creepage: the printed formulas carry a
 // leading minus sign (force opposing the creep velocity), which is dropped here.
 #include "railtwin/contact/polach.h"
 

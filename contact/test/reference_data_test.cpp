@@ -1,4 +1,4 @@
-// Agreement with CONTACT (Vollebregt's implementation of Kalker's theories), shared/data/contact.
+// Agreement with CONTACT (Vollebregt's implementation of Kalker's theories), tests/data/contact.
 // CONTACT reports the force opposing the creepage: its forces are negated here.
 #include <gtest/gtest.h>
 
@@ -20,7 +20,7 @@ using Row = std::vector<double>;
 
 // Plain CSV of numbers with one header line.
 std::vector<Row> ReadCsv(const std::string& name) {
-  const std::string path = std::string(RAILTWIN_SHARED_DATA_DIR) + "/contact/" + name;
+  const std::string path = std::string(RAILTWIN_REFERENCE_DATA_DIR) + "/contact/" + name;
   std::ifstream in(path);
   EXPECT_TRUE(in.good()) << "cannot open " << path;
   std::vector<Row> rows;

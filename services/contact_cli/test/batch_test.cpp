@@ -98,10 +98,10 @@ TEST(ContactCliBatch, ReproducesLibraryValuesForPolachAndFastsim) {
 }
 
 // The default 40 x 40 FASTSIM grid of fastsim rows against CONTACT's FASTSIM at 200 x 200
-// (shared/data/contact/fastsim-ab1.csv, CONTACT's sign: forces opposing the creepage). The
+// (tests/data/contact/fastsim-ab1.csv, CONTACT's sign: forces opposing the creepage). The
 // discretisation error of a 40 x 40 grid is well below 1 % of mu N, the tolerance used here.
 TEST(ContactCliBatch, FastsimRowsMatchContactFastsimWithinOnePercentOfMuN) {
-  std::ifstream in(std::string(RAILTWIN_SHARED_DATA_DIR) + "/contact/fastsim-ab1.csv");
+  std::ifstream in(std::string(RAILTWIN_REFERENCE_DATA_DIR) + "/contact/fastsim-ab1.csv");
   ASSERT_TRUE(in) << "reference data missing";
   std::string line;
   std::getline(in, line);

@@ -1,7 +1,7 @@
 // Polach's method for wheel-rail creep forces.
 //
 //  - Polach 1999 ("A fast wheel-rail forces calculation computer code", VSD Suppl. 33) with
-//    spin: shared/docs/physics.md, "Polach's method (1999), with spin", steps 1-7.
+//    spin: docs/physics.md, "Polach's method (1999), with spin", steps 1-7.
 //  - Polach's extension for traction (seed section 4, eqs. 6-11; Polach, Wear 258, 2005):
 //    friction falling with slip velocity mu(w) = mu0 [(1-A) exp(-B w) + A], w = V s_C, and the
 //    two reduction factors k_A (adhesion area) and k_S (slip area), k_S <= k_A <= 1:
