@@ -5,6 +5,7 @@ if(RAILTWIN_WITH_DDS)
   add_subdirectory(security)  # DDS Security (label `security`)
   add_subdirectory(faults)    # kill -9 of the running twin's services (label `faults`)
   add_subdirectory(systemd)   # the units under a real systemd (label `systemd`, needs root)
+  add_subdirectory(interop)   # a second DDS implementation, Cyclone DDS (label `interop`)
 endif()
 add_subdirectory(fuzz)
 
@@ -17,4 +18,8 @@ if(RAILTWIN_BUILD_TESTS)
   add_test(NAME self_contained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/self-contained-check.sh
                                        ${PROJECT_SOURCE_DIR})
   set_tests_properties(self_contained PROPERTIES LABELS unit SKIP_RETURN_CODE 77)
+  # The wire contract: every struct of the IDL states its extensibility, @final (docs/topics.md).
+  add_test(NAME idl_extensibility COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/idl-extensibility-check.sh
+                                          ${PROJECT_SOURCE_DIR}/idl/railtwin.idl)
+  set_tests_properties(idl_extensibility PROPERTIES LABELS unit)
 endif()
