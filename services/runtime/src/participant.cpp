@@ -161,13 +161,13 @@ class DeadShmPorts {
   std::vector<int> ports_;
 };
 
-// Optional participant profile of the QoS file (ParticipantConfig::qos_file).
-constexpr const char* kParticipantProfile = "railtwin.participant";
-
-bool ParticipantProfileLoaded() {
+// Whether a loaded file defines the participant profile `name`
+// (ParticipantConfig::participant_profile).
+bool ParticipantProfileLoaded(const std::string& name) {
+  if (name.empty()) return false;
   eprosima::fastrtps::ParticipantAttributes attributes;
   return eprosima::fastrtps::xmlparser::XMLProfileManager::fillParticipantAttributes(
-             kParticipantProfile, attributes, /*log_error=*/false) ==
+             name, attributes, /*log_error=*/false) ==
          eprosima::fastrtps::xmlparser::XMLP_ret::XML_OK;
 }
 
@@ -228,17 +228,21 @@ ParticipantImpl::ParticipantImpl(const ParticipantConfig& cfg) : config(cfg) {
   config.Validate();
   if (config.qos_file.empty()) config.qos_file = DefaultQosFile();
   LoadProfiles(config.qos_file);
+  if (!config.participant_qos_file.empty()) LoadProfiles(config.participant_qos_file);
 
   auto* factory = dds::DomainParticipantFactory::get_instance();
   dds::DomainParticipantQos pqos = factory->get_default_participant_qos();
   // The deployment's participant settings (e.g. discovery-server client with its servers) come
   // from the QoS file's participant profile; without one, Fast DDS's defaults (simple discovery).
-  if (ParticipantProfileLoaded()) {
-    if (factory->get_participant_qos_from_profile(kParticipantProfile, pqos) !=
+  if (ParticipantProfileLoaded(config.participant_profile)) {
+    if (factory->get_participant_qos_from_profile(config.participant_profile, pqos) !=
         ReturnCode_t::RETCODE_OK) {
-      throw std::runtime_error(std::string("participant profile ") + kParticipantProfile + " in " +
+      throw std::runtime_error("participant profile " + config.participant_profile + " in " +
                                config.qos_file + " could not be applied");
     }
+  } else if (!config.participant_qos_file.empty()) {
+    throw std::runtime_error("participant profile " + config.participant_profile +
+                             " not defined in " + config.participant_qos_file);
   }
   pqos.name(config.name);
   const auto buffer = static_cast<uint32_t>(config.socket_buffer_bytes);

@@ -34,6 +34,15 @@ struct ParticipantConfig {
   // (discovery protocol and servers, lease duration, ...; docs/deployment.md). Its transport
   // descriptors, if any, are replaced by the ones `transport` selects.
   std::string qos_file;
+  // Name of the participant profile used as the base participant QoS, if a loaded file defines
+  // it; empty: none (Fast DDS's defaults, simple discovery). A process with participants of two
+  // kinds (railtwin-edge: a discovery-server client on the site, simple discovery on the edge)
+  // names another profile for the second.
+  std::string participant_profile = "railtwin.participant";
+  // Optional second XML file with participant profiles only (e.g. the edge side's
+  // railtwin.edge.participant), loaded besides qos_file. It must not define the endpoint
+  // profiles again: Fast DDS refuses a profile name that is already loaded.
+  std::string participant_qos_file;
   // Participant name shown by DDS tools.
   std::string name = "railtwin";
   // Socket send/receive buffer size (UDP), and shared-memory segment size [bytes].
