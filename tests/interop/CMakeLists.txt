@@ -27,3 +27,28 @@ foreach(program reader writer)
   set_target_properties(railtwin-cyclone-${program} PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON)
   railtwin_warnings(railtwin-cyclone-${program})
 endforeach()
+
+find_program(RAILTWIN_FAST_DISCOVERY_SERVER fast-discovery-server
+  DOC "Fast DDS discovery server (Debian package fastdds-tools)")
+set(discovery_server "${RAILTWIN_FAST_DISCOVERY_SERVER}")
+if(NOT discovery_server)
+  set(discovery_server /usr/bin/fast-discovery-server)  # the site-edge test reports it missing
+endif()
+
+railtwin_test(railtwin_interop_test
+  SOURCES interop_test.cpp
+  LIBS railtwin::runtime railtwin::estimator railtwin::contact nlohmann_json::nlohmann_json
+  LABELS interop)
+if(TARGET railtwin_interop_test)
+  target_include_directories(railtwin_interop_test PRIVATE "${PROJECT_SOURCE_DIR}/tests/dds"
+                                                           "${PROJECT_SOURCE_DIR}/services/monitor")
+  target_compile_definitions(railtwin_interop_test PRIVATE
+    RAILTWIN_CYCLONE_READER="$<TARGET_FILE:railtwin-cyclone-reader>"
+    RAILTWIN_CYCLONE_WRITER="$<TARGET_FILE:railtwin-cyclone-writer>"
+    RAILTWIN_MONITOR="$<TARGET_FILE:railtwin-monitor>"
+    RAILTWIN_ESTIMATOR_EXE="$<TARGET_FILE:railtwin-estimator>"
+    RAILTWIN_EDGE="$<TARGET_FILE:railtwin-edge>"
+    RAILTWIN_FAST_DISCOVERY_SERVER="${discovery_server}")
+  add_dependencies(railtwin_interop_test railtwin-cyclone-reader railtwin-cyclone-writer
+    railtwin-monitor railtwin-estimator railtwin-edge)
+endif()

@@ -11,7 +11,8 @@
 //   railtwin-cyclone-writer --domain D --estimate VEHICLE [--linger S]
 //     one AdhesionEstimate of VEHICLE (axle 0, mu_max 0.123, health ESTIMATOR_OK) on
 //     railtwin/adhesion_estimate (latched class: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1), then
-//     stays S seconds (default 3) so that late joiners get it.
+//     stays S seconds (default 3) so that late joiners get it, and reports on stderr how many
+//     readers ever matched ("matched readers: N").
 //
 // Exit 0 done, 2 bad usage or bad input (the line is named), 3 DDS failure, 4 the readers did
 // not match or acknowledge within --timeout (default 10 s).
@@ -154,6 +155,11 @@ static int WriteEstimate(dds_entity_t participant, uint32_t vehicle, double ling
   }
   fprintf(stderr, "railtwin-cyclone-writer: estimate of vehicle %u written\n", vehicle);
   dds_sleepfor((dds_duration_t)(linger_s * 1e9));
+  // Every reader that ever matched, so that a read-only edge shows as 0.
+  dds_publication_matched_status_t status;
+  if (dds_get_publication_matched_status(writer, &status) == DDS_RETCODE_OK) {
+    fprintf(stderr, "railtwin-cyclone-writer: matched readers: %u\n", status.total_count);
+  }
   return 0;
 }
 
