@@ -7,8 +7,8 @@
 // joiner on the edge gets the latest of every instance). Read-only: the edge participant has
 // writers only, and the site participant has readers only (and the edge's own heartbeat), so
 // nothing written on the edge domain reaches the site.
-#include <CLI/CLI.hpp>
 #include <yaml-cpp/yaml.h>
+#include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <memory>
@@ -30,9 +30,9 @@ namespace {
 
 // The public topics: what a control centre reads. Commands, lock-step and raw sensor streams stay
 // inside the site.
-const std::vector<std::string> kPublicTopics = {
-    std::string(rt::topic::kAdhesionEstimate), std::string(rt::topic::kHeartbeat),
-    std::string(rt::topic::kVehicleState)};
+const std::vector<std::string> kPublicTopics = {std::string(rt::topic::kAdhesionEstimate),
+                                                std::string(rt::topic::kHeartbeat),
+                                                std::string(rt::topic::kVehicleState)};
 
 struct EdgeOptions {
   int domain_id = -1;
@@ -87,9 +87,9 @@ void ReadYaml(const YAML::Node& doc, const rt::ServiceContext& ctx, EdgeOptions&
   if (!doc || doc.IsNull()) return;
   if (!doc.IsMap()) throw std::invalid_argument("configuration: expected a mapping");
   static const std::set<std::string> kKnown = {
-      "domain_id",      "transport",       "qos_file",       "log_level",    "name",
-      "vehicle_id",     "heartbeat_period_s", "edge_domain_id", "edge_transport",
-      "edge_interfaces", "edge_qos_file",  "topics"};
+      "domain_id",      "transport",       "qos_file",           "log_level",
+      "name",           "vehicle_id",      "heartbeat_period_s", "edge_domain_id",
+      "edge_transport", "edge_interfaces", "edge_qos_file",      "topics"};
   for (const auto& kv : doc) {
     const std::string key = kv.first.as<std::string>();
     if (kKnown.count(key) == 0) throw std::invalid_argument(key + ": unknown key");

@@ -16,10 +16,12 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -149,7 +151,8 @@ std::uint64_t Bits(double v) {
 
 // Field-by-field equality; numbers compared as the doubles they denote, bit for bit (integers
 // exactly). Appends the differing paths to `diff`.
-void Compare(const Json& a, const Json& b, const std::string& path, std::vector<std::string>& diff) {
+void Compare(const Json& a, const Json& b, const std::string& path,
+             std::vector<std::string>& diff) {
   if (a.is_object() && b.is_object()) {
     for (auto it = a.begin(); it != a.end(); ++it) {
       if (!b.contains(it.key())) {
@@ -267,19 +270,21 @@ TEST(Interop, CycloneAndRailtwinExchangeEstimatesHeartbeatsAndAxleStatesBitForBi
   rt::ChildProcess mon_hb({RAILTWIN_MONITOR, "railtwin/heartbeat", "--domain", d, "--format",
                            "json", "--timeout", "60"},
                           mon_hb_files);
-  rt::ChildProcess cyc_est({RAILTWIN_CYCLONE_READER, "--domain", d, "--topic",
-                            "adhesion_estimate", "--timeout", "60"},
-                           cyc_est_files);
+  rt::ChildProcess cyc_est(
+      {RAILTWIN_CYCLONE_READER, "--domain", d, "--topic", "adhesion_estimate", "--timeout", "60"},
+      cyc_est_files);
   rt::ChildProcess cyc_hb(
       {RAILTWIN_CYCLONE_READER, "--domain", d, "--topic", "heartbeat", "--timeout", "60"},
       cyc_hb_files);
   const auto est_files = files("estimator");
-  rt::ChildProcess estimator({RAILTWIN_ESTIMATOR_EXE, "--domain", d, "--config",
-                              EstimatorConfig(dir), "--publish-period", "0.05",
-                              "--heartbeat-period", "0.2", "--input-timeout", "30"},
-                             est_files);
+  rt::ChildProcess estimator(
+      {RAILTWIN_ESTIMATOR_EXE, "--domain", d, "--config", EstimatorConfig(dir), "--publish-period",
+       "0.05", "--heartbeat-period", "0.2", "--input-timeout", "30"},
+      est_files);
   // Both heartbeat readers hear the estimator: its participant is discovered everywhere.
-  auto has_estimator = [](const std::vector<Json>& l) { return !FromService(l, "estimator").empty(); };
+  auto has_estimator = [](const std::vector<Json>& l) {
+    return !FromService(l, "estimator").empty();
+  };
   ASSERT_TRUE(has_estimator(WaitForLines(cyc_hb_files.stdout_path, has_estimator, 20s)))
       << rt::ReadTextFile(cyc_hb_files.stderr_path) << rt::ReadTextFile(est_files.stderr_path);
   ASSERT_TRUE(has_estimator(WaitForLines(mon_hb_files.stdout_path, has_estimator, 20s)))
@@ -325,7 +330,9 @@ TEST(Interop, CycloneAndRailtwinExchangeEstimatesHeartbeatsAndAxleStatesBitForBi
 
   // railtwin -> Cyclone: every estimate the monitor shows, equal field by field.
   const auto monitor_by_key = ByKey(monitor);
-  auto all_there = [&](const std::vector<Json>& l) { return ByKey(l).size() >= monitor_by_key.size(); };
+  auto all_there = [&](const std::vector<Json>& l) {
+    return ByKey(l).size() >= monitor_by_key.size();
+  };
   const std::vector<Json> cyclone = WaitForLines(cyc_est_files.stdout_path, all_there, 10s);
   const auto cyclone_by_key = ByKey(cyclone);
   EXPECT_EQ(cyclone.size(), cyclone_by_key.size()) << "a sample twice";
@@ -352,8 +359,9 @@ TEST(Interop, CycloneAndRailtwinExchangeEstimatesHeartbeatsAndAxleStatesBitForBi
     EXPECT_EQ(last.at("sequence_number").get<std::uint64_t>() - first + 1, count)
         << "axle " << instance.second << ": sequence gaps";
   }
-  std::printf("%zu estimates (of %zu instances) equal bit for bit in railtwin-monitor and Cyclone\n",
-              compared, Latest(monitor).size());
+  std::printf(
+      "%zu estimates (of %zu instances) equal bit for bit in railtwin-monitor and Cyclone\n",
+      compared, Latest(monitor).size());
 
   // A late joiner gets the latest estimate of every instance (latched), the monitor's latest.
   const auto latest = Latest(monitor);
@@ -401,6 +409,171 @@ TEST(Interop, CycloneAndRailtwinExchangeEstimatesHeartbeatsAndAxleStatesBitForBi
   }
   EXPECT_EQ(cyc_hb_by_seq.rbegin()->second.at("state"), "SERVICE_STOPPING");
   std::printf("%zu heartbeats equal in railtwin-monitor and Cyclone\n", heartbeats);
+}
+
+// The JSON of a railtwin message as railtwin-monitor prints it.
+Json ToPlainJson(const auto& message) { return Json::parse(monitor::ToJson(message).dump()); }
+
+TEST(Interop, SiteEdgeRelaysEstimatesToCycloneReadOnly) {
+  const int site_domain = InteropDomain(1);
+  const int edge_domain = InteropDomain(2);
+  const std::string site_d = std::to_string(site_domain);
+  const std::string edge_d = std::to_string(edge_domain);
+  constexpr int kServerPort = 11941;
+  dds_test::TempDir dir;
+  auto files = [&](const std::string& name) {
+    rt::ChildProcess::Options po;
+    po.stdout_path = dir.File(name + ".out");
+    po.stderr_path = dir.File(name + ".err");
+    return po;
+  };
+
+  // The site: discovery server and clients (docs/deployment.md), all on loopback over UDP.
+  const std::string site_qos = dir.File("site_qos.xml");
+  const std::string make = "bash " RAILTWIN_SOURCE_DIR
+                           "/deploy/hosts/make-site-qos.sh --server 127.0.0.1:" +
+                           std::to_string(kServerPort) + " --out " + site_qos;
+  ASSERT_EQ(std::system(make.c_str()), 0) << make;
+  ASSERT_TRUE(std::filesystem::exists(RAILTWIN_FAST_DISCOVERY_SERVER))
+      << RAILTWIN_FAST_DISCOVERY_SERVER << " missing (Debian package fastdds-tools)";
+  const auto server_files = files("server");
+  rt::ChildProcess server({RAILTWIN_FAST_DISCOVERY_SERVER, "-i", "0", "-l", "127.0.0.1", "-p",
+                           std::to_string(kServerPort)},
+                          server_files);
+  const auto est_files = files("estimator");
+  rt::ChildProcess estimator(
+      {RAILTWIN_ESTIMATOR_EXE, "--domain", site_d, "--qos-file", site_qos, "--transport", "udp",
+       "--config", EstimatorConfig(dir), "--publish-period", "0.05", "--heartbeat-period", "0.2",
+       "--input-timeout", "30"},
+      est_files);
+  const auto edge_files = files("edge");
+  rt::ChildProcess edge({RAILTWIN_EDGE, "--domain", site_d, "--qos-file", site_qos, "--transport",
+                         "udp", "--edge-domain", edge_d, "--heartbeat-period", "0.2"},
+                        edge_files);
+  // A Cyclone participant on the site's own domain: discovers nothing (no discovery server
+  // client), for the whole test.
+  const auto closed_files = files("cyclone-site-domain");
+  rt::ChildProcess closed(
+      {RAILTWIN_CYCLONE_READER, "--domain", site_d, "--topic", "heartbeat", "--timeout", "60"},
+      closed_files);
+  // Cyclone readers on the edge domain (simple discovery).
+  const auto cyc_est_files = files("cyclone-estimates");
+  const auto cyc_hb_files = files("cyclone-heartbeats");
+  rt::ChildProcess cyc_est({RAILTWIN_CYCLONE_READER, "--domain", edge_d, "--topic",
+                            "adhesion_estimate", "--timeout", "60"},
+                           cyc_est_files);
+  rt::ChildProcess cyc_hb(
+      {RAILTWIN_CYCLONE_READER, "--domain", edge_d, "--topic", "heartbeat", "--timeout", "60"},
+      cyc_hb_files);
+
+  // This process on the site, a client like the services: axle states in, estimates out.
+  rt::ParticipantConfig pc;
+  pc.domain_id = site_domain;
+  pc.transport = rt::Transport::kUdp;
+  pc.qos_file = site_qos;
+  pc.name = "interop-site";
+  rt::Participant site(pc);
+  rt::Publisher<msg::AxleState> axle_pub(site);
+  rt::Subscriber<msg::AdhesionEstimate> site_est(site);
+  ASSERT_TRUE(axle_pub.WaitForMatch(1, 30s)) << rt::ReadTextFile(est_files.stderr_path);
+
+  // The chain is up once the estimator's heartbeat reaches the Cyclone reader through the edge.
+  auto has_estimator = [](const std::vector<Json>& l) {
+    return !FromService(l, "estimator").empty();
+  };
+  ASSERT_TRUE(has_estimator(WaitForLines(cyc_hb_files.stdout_path, has_estimator, 30s)))
+      << rt::ReadTextFile(cyc_hb_files.stderr_path) << rt::ReadTextFile(edge_files.stderr_path);
+  std::this_thread::sleep_for(500ms);
+
+  const SyntheticRun run = Simulate("sbb460-wet-40kmh", 3.0);
+  for (std::size_t k = 0; k < run.states.size(); ++k) {
+    ASSERT_TRUE(axle_pub.Write(run.states[k]));
+    if (k % 400 == 399) {
+      ASSERT_TRUE(axle_pub.WaitForAcknowledgments(10s));
+    }
+  }
+  ASSERT_TRUE(axle_pub.WaitForAcknowledgments(10s));
+  const double t_end = run.states.back().time_s();
+
+  // The site's estimates, as a site client receives them.
+  std::vector<Json> site_estimates;
+  auto site_complete = [&] {
+    const auto latest = Latest(site_estimates);
+    for (std::uint32_t a = 0; a <= kAxles; ++a) {
+      auto it = latest.find({kVehicle, a});
+      if (it == latest.end() || it->second.at("time_s").get<double>() < t_end - 0.06) return false;
+    }
+    return true;
+  };
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (!site_complete() && std::chrono::steady_clock::now() < deadline) {
+    if (auto e = site_est.WaitTake(200ms)) site_estimates.push_back(ToPlainJson(*e));
+    for (const auto& e : site_est.TakeAll()) site_estimates.push_back(ToPlainJson(e));
+  }
+  ASSERT_TRUE(site_complete()) << rt::ReadTextFile(est_files.stderr_path);
+
+  // Every one reaches the Cyclone reader on the edge domain, unchanged.
+  const auto site_by_key = ByKey(site_estimates);
+  auto all_there = [&](const std::vector<Json>& l) {
+    return ByKey(l).size() >= site_by_key.size();
+  };
+  const std::vector<Json> cyclone = WaitForLines(cyc_est_files.stdout_path, all_there, 10s);
+  const auto cyclone_by_key = ByKey(cyclone);
+  EXPECT_EQ(cyclone_by_key.size(), site_by_key.size()) << rt::ReadTextFile(edge_files.stderr_path);
+  for (const auto& [key, e] : site_by_key) {
+    auto it = cyclone_by_key.find(key);
+    if (it == cyclone_by_key.end()) {
+      ADD_FAILURE() << "not relayed: " << e.dump();
+      continue;
+    }
+    EXPECT_EQ(Differences(e, it->second), "");
+  }
+  std::printf("%zu estimates relayed to Cyclone unchanged\n", cyclone_by_key.size());
+
+  // Latched through the edge: a late joiner on the edge domain gets the latest of each instance.
+  const auto latest = Latest(site_estimates);
+  const auto late_files = files("cyclone-late");
+  rt::ChildProcess late(
+      {RAILTWIN_CYCLONE_READER, "--domain", edge_d, "--topic", "adhesion_estimate", "--count",
+       std::to_string(latest.size()), "--timeout", "10"},
+      late_files);
+  ASSERT_EQ(late.Wait(20s).value_or(-1), 0) << rt::ReadTextFile(late_files.stderr_path);
+  const auto late_latest = Latest(ReadJsonLines(late_files.stdout_path));
+  EXPECT_EQ(late_latest.size(), latest.size());
+  for (const auto& [instance, e] : latest) {
+    auto it = late_latest.find(instance);
+    ASSERT_NE(it, late_latest.end()) << "late joiner lacks axle " << instance.second;
+    EXPECT_EQ(Differences(e, it->second), "");
+  }
+
+  // Read-only: with no other reader on the edge domain, a Cyclone writer's estimate matches no
+  // reader there (the edge has none), and never reaches the site.
+  EXPECT_EQ(cyc_est.Stop(), 0);
+  EXPECT_EQ(cyc_hb.Stop(), 0);
+  const auto writer_files = files("cyclone-writer");
+  rt::ChildProcess writer(
+      {RAILTWIN_CYCLONE_WRITER, "--domain", edge_d, "--estimate", "99", "--linger", "3"},
+      writer_files);
+  ASSERT_EQ(writer.Wait(20s).value_or(-1), 0) << rt::ReadTextFile(writer_files.stderr_path);
+  EXPECT_NE(rt::ReadTextFile(writer_files.stderr_path).find("matched readers: 0"),
+            std::string::npos)
+      << rt::ReadTextFile(writer_files.stderr_path);
+  rt::Subscriber<msg::AdhesionEstimate> site_late(site);  // latched: would get vehicle 99's
+  ASSERT_TRUE(site_late.WaitForMatch(1, 10s));
+  const auto quiet_until = std::chrono::steady_clock::now() + 1s;
+  while (std::chrono::steady_clock::now() < quiet_until) {
+    for (const auto& e : site_est.TakeAll()) EXPECT_NE(e.vehicle_id(), 99u) << "reached the site";
+    for (const auto& e : site_late.TakeAll()) EXPECT_NE(e.vehicle_id(), 99u) << "reached the site";
+    std::this_thread::sleep_for(100ms);
+  }
+
+  // The Cyclone participant on the site's domain received nothing.
+  EXPECT_EQ(closed.Stop(), 0);
+  EXPECT_EQ(rt::ReadTextFile(closed_files.stdout_path), "");
+  EXPECT_EQ(edge.Stop(), 0) << rt::ReadTextFile(edge_files.stderr_path);
+  EXPECT_EQ(estimator.Stop(), 0);
+  server.Signal(SIGINT);  // the server's clean stop
+  EXPECT_EQ(server.Wait(10000ms).value_or(-1), 0);
 }
 
 }  // namespace
