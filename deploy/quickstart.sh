@@ -16,6 +16,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless libspdlog-dev
   gnuplot-nox iproute2 procps clang-format git openssl
+  cyclonedds-dev cyclonedds-tools
 )
 
 install_packages() {

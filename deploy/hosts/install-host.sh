@@ -45,6 +45,7 @@ declare -A exe=(
   [estimator]=services/estimator/railtwin-estimator
   [record]=services/record/railtwin-record
   [monitor]=services/monitor/railtwin-monitor
+  [edge]=services/edge/railtwin-edge
 )
 
 units=()

@@ -36,6 +36,7 @@ builtin_grants=(
   "recorder:heartbeat:axle_state,axle_state_batch,adhesion_estimate"
   "monitor:-:*"
   "replay:axle_state,axle_state_batch,heartbeat:-"
+  "edge:heartbeat:adhesion_estimate,heartbeat,vehicle_state"
 )
 default_services="vehicle,traction,estimator,recorder,monitor,replay"
 

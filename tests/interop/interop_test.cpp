@@ -576,5 +576,95 @@ TEST(Interop, SiteEdgeRelaysEstimatesToCycloneReadOnly) {
   EXPECT_EQ(server.Wait(10000ms).value_or(-1), 0);
 }
 
+// A secured site (DDS Security, simple discovery as secured sites run today; docs/security.md):
+// the edge takes the site with its own identity (`edge` of railtwin-security.sh) and relays onto
+// its unsecured edge domain, where a Cyclone reader receives the estimates; a Cyclone reader on
+// the secured site domain (no identity) receives nothing.
+TEST(Interop, SecuredSiteEdgeRelaysWithItsIdentity) {
+  const int site_domain = InteropDomain(3);
+  const int edge_domain = InteropDomain(4);
+  const std::string site_d = std::to_string(site_domain);
+  const std::string edge_d = std::to_string(edge_domain);
+  dds_test::TempDir dir;
+  auto files = [&](const std::string& name) {
+    rt::ChildProcess::Options po;
+    po.stdout_path = dir.File(name + ".out");
+    po.stderr_path = dir.File(name + ".err");
+    return po;
+  };
+  const std::string sec = dir.File("security");
+  const std::string make = "bash " RAILTWIN_SOURCE_DIR
+                           "/deploy/security/railtwin-security.sh -q --services "
+                           "estimator,edge,replay " +
+                           sec;
+  ASSERT_EQ(std::system(make.c_str()), 0) << make;
+
+  const auto est_files = files("estimator");
+  rt::ChildProcess estimator(
+      {RAILTWIN_ESTIMATOR_EXE, "--domain", site_d, "--qos-file", sec + "/estimator.xml",
+       "--transport", "udp", "--config", EstimatorConfig(dir), "--publish-period", "0.05",
+       "--heartbeat-period", "0.2", "--input-timeout", "30"},
+      est_files);
+  const auto edge_files = files("edge");
+  rt::ChildProcess edge(
+      {RAILTWIN_EDGE, "--domain", site_d, "--qos-file", sec + "/edge.xml", "--transport", "udp",
+       "--edge-domain", edge_d, "--heartbeat-period", "0.2"},
+      edge_files);
+  const auto closed_files = files("cyclone-site-domain");
+  rt::ChildProcess closed({RAILTWIN_CYCLONE_READER, "--domain", site_d, "--topic",
+                           "adhesion_estimate", "--timeout", "60"},
+                          closed_files);
+  const auto cyc_est_files = files("cyclone-estimates");
+  rt::ChildProcess cyc_est({RAILTWIN_CYCLONE_READER, "--domain", edge_d, "--topic",
+                            "adhesion_estimate", "--timeout", "60"},
+                           cyc_est_files);
+  const auto cyc_hb_files = files("cyclone-heartbeats");
+  rt::ChildProcess cyc_hb(
+      {RAILTWIN_CYCLONE_READER, "--domain", edge_d, "--topic", "heartbeat", "--timeout", "60"},
+      cyc_hb_files);
+
+  // The axle states come from this process, with the replay's identity (it may publish them).
+  rt::ParticipantConfig pc;
+  pc.domain_id = site_domain;
+  pc.transport = rt::Transport::kUdp;
+  pc.qos_file = sec + "/replay.xml";
+  pc.name = "interop-secured-feed";
+  rt::Participant site(pc);
+  rt::Publisher<msg::AxleState> axle_pub(site);
+  ASSERT_TRUE(axle_pub.WaitForMatch(1, 30s)) << rt::ReadTextFile(est_files.stderr_path);
+  auto has_estimator = [](const std::vector<Json>& l) {
+    return !FromService(l, "estimator").empty();
+  };
+  ASSERT_TRUE(has_estimator(WaitForLines(cyc_hb_files.stdout_path, has_estimator, 30s)))
+      << rt::ReadTextFile(edge_files.stderr_path);
+  const SyntheticRun run = Simulate("sbb460-wet-40kmh", 2.0);
+  for (std::size_t k = 0; k < run.states.size(); ++k) {
+    ASSERT_TRUE(axle_pub.Write(run.states[k]));
+    if (k % 400 == 399) {
+      ASSERT_TRUE(axle_pub.WaitForAcknowledgments(10s));
+    }
+  }
+  ASSERT_TRUE(axle_pub.WaitForAcknowledgments(10s));
+  const double t_end = run.states.back().time_s();
+  auto complete = [&](const std::vector<Json>& l) {
+    const auto latest = Latest(l);
+    for (std::uint32_t a = 0; a <= kAxles; ++a) {
+      auto it = latest.find({kVehicle, a});
+      if (it == latest.end() || it->second.at("time_s").get<double>() < t_end - 0.06) return false;
+    }
+    return true;
+  };
+  const std::vector<Json> cyclone = WaitForLines(cyc_est_files.stdout_path, complete, 20s);
+  EXPECT_TRUE(complete(cyclone)) << rt::ReadTextFile(edge_files.stderr_path)
+                                 << rt::ReadTextFile(est_files.stderr_path);
+  std::printf("%zu estimates of the secured site relayed to Cyclone\n", cyclone.size());
+
+  // Unauthenticated on the secured domain: nothing.
+  EXPECT_EQ(closed.Stop(), 0);
+  EXPECT_EQ(rt::ReadTextFile(closed_files.stdout_path), "");
+  EXPECT_EQ(edge.Stop(), 0) << rt::ReadTextFile(edge_files.stderr_path);
+  EXPECT_EQ(estimator.Stop(), 0);
+}
+
 }  // namespace
 }  // namespace railtwin

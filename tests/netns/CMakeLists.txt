@@ -45,10 +45,11 @@ set_tests_properties(netns_lockstep_bit_identical netns_link_cut_recovery
 
 # The site description of deploy/hosts installs (install-host.sh into scratch roots), its units
 # verify and every service instance starts with its installed configuration. No root needed;
-# runs DDS participants on domain 86.
+# runs DDS participants on domain 86 (railtwin-edge: its edge side on 149).
 add_test(NAME deploy_hosts_install
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy_install_test.sh --source-dir ${PROJECT_SOURCE_DIR}
-          --build-dir ${CMAKE_BINARY_DIR} --work-dir ${CMAKE_CURRENT_BINARY_DIR} --domain 86)
+          --build-dir ${CMAKE_BINARY_DIR} --work-dir ${CMAKE_CURRENT_BINARY_DIR} --domain 86
+          --edge-domain 149)
 set_tests_properties(deploy_hosts_install PROPERTIES LABELS dds TIMEOUT 300)
 
 # The site QoS file's participant profile (discovery-server client) and the interface whitelist

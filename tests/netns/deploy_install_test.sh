@@ -2,23 +2,25 @@
 # The site description installs and its pieces are valid (docs/deployment.md):
 #
 #   deploy_install_test.sh --source-dir SRC --build-dir BUILD --work-dir DIR --domain D
+#                          [--edge-domain E]
 #
 # For each host of deploy/hosts (onboard-loco1, depot, control): install-host.sh into a scratch
 # root; the host's executables, configurations, site QoS file (both discovery servers) and units
 # are there and its instances enabled under railtwin.target; systemd-analyze verify finds nothing
 # to report on the enabled units (skipped if systemd-analyze is missing); every enabled railtwin
 # service instance starts with its installed YAML, .env options and QoS file as its unit starts
-# it (domain D instead of the site's, no interface whitelist) and exits 0 on SIGTERM: a key its
-# parser rejects would exit 2.
+# it (domain D instead of the site's, railtwin-edge's edge domain E, default 149, no interface
+# whitelist) and exits 0 on SIGTERM: a key its parser rejects would exit 2.
 set -uo pipefail
 
-src="" build="" work="" domain=""
+src="" build="" work="" domain="" edge_domain=149
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --source-dir) src="$2" ;;
     --build-dir) build="$2" ;;
     --work-dir) work="$2" ;;
     --domain) domain="$2" ;;
+    --edge-domain) edge_domain="$2" ;;
     *) echo "deploy_install_test.sh: unknown argument $1" >&2; exit 2 ;;
   esac
   shift 2
@@ -50,6 +52,8 @@ run_instance() {
   case "$service" in
     record) args=(--config "$etc/$service/$instance.yaml" --out "$dir/$instance-run.csv") ;;
     monitor) args=("railtwin/$instance" --format csv --config "$etc/$service/$instance.yaml") ;;
+    # The edge's own domain as well: the site's edge_domain_id is not the test's to use.
+    edge) args=(--config "$etc/$service/$instance.yaml" --edge-domain "$edge_domain") ;;
     *) args=(--config "$etc/$service/$instance.yaml") ;;
   esac
   # shellcheck disable=SC2086
