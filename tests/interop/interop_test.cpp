@@ -8,9 +8,12 @@
 //    doubles bit for bit), and a late-joining Cyclone reader the latest estimate of every
 //    instance (latched).
 //  - The site edge: railtwin-estimator as a discovery-server client of a site, railtwin-edge
-//    relaying onto a simple-discovery domain, where a Cyclone reader receives the estimates (and a
-//    late joiner the latest ones); on the site's domain itself a Cyclone reader gets nothing; an
-//    estimate a Cyclone writer publishes on the edge domain never reaches the site.
+//    relaying onto a simple-discovery domain, where Cyclone readers receive the estimates (and a
+//    late joiner the latest ones) and vehicle states unchanged; on the site's domain itself a
+//    Cyclone reader gets nothing; an estimate a Cyclone writer publishes on the edge domain
+//    never reaches the site. The same through the edge of a site with DDS Security.
+//
+// Each test runs in a process of its own (ctest), as each loads its own QoS file.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -459,12 +462,16 @@ TEST(Interop, SiteEdgeRelaysEstimatesToCycloneReadOnly) {
   // Cyclone readers on the edge domain (simple discovery).
   const auto cyc_est_files = files("cyclone-estimates");
   const auto cyc_hb_files = files("cyclone-heartbeats");
+  const auto cyc_vs_files = files("cyclone-vehicle-states");
   rt::ChildProcess cyc_est({RAILTWIN_CYCLONE_READER, "--domain", edge_d, "--topic",
                             "adhesion_estimate", "--timeout", "60"},
                            cyc_est_files);
   rt::ChildProcess cyc_hb(
       {RAILTWIN_CYCLONE_READER, "--domain", edge_d, "--topic", "heartbeat", "--timeout", "60"},
       cyc_hb_files);
+  rt::ChildProcess cyc_vs(
+      {RAILTWIN_CYCLONE_READER, "--domain", edge_d, "--topic", "vehicle_state", "--timeout", "60"},
+      cyc_vs_files);
 
   // This process on the site, a client like the services: axle states in, estimates out.
   rt::ParticipantConfig pc;
@@ -476,6 +483,34 @@ TEST(Interop, SiteEdgeRelaysEstimatesToCycloneReadOnly) {
   rt::Publisher<msg::AxleState> axle_pub(site);
   rt::Subscriber<msg::AdhesionEstimate> site_est(site);
   ASSERT_TRUE(axle_pub.WaitForMatch(1, 30s)) << rt::ReadTextFile(est_files.stderr_path);
+
+  // Vehicle states (sensor class, volatile), every field distinct, nested sequences included:
+  // sent until the Cyclone reader on the edge domain has one, which must equal its source.
+  {
+    rt::Publisher<msg::VehicleState> vs_pub(site);
+    ASSERT_TRUE(vs_pub.WaitForMatch(1, 30s)) << rt::ReadTextFile(edge_files.stderr_path);
+    std::map<std::uint64_t, Json> sent;
+    std::vector<Json> got;
+    for (int k = 0; k < 100 && got.empty(); ++k) {
+      msg::VehicleState v;
+      int counter = 1000 * k;
+      dds_test::Fill(v, counter);
+      v.vehicle_id(kVehicle);
+      v.sequence_number(static_cast<std::uint64_t>(k));
+      ASSERT_TRUE(vs_pub.Write(v));
+      sent[v.sequence_number()] = ToPlainJson(v);
+      std::this_thread::sleep_for(100ms);
+      got = ReadJsonLines(cyc_vs_files.stdout_path);
+    }
+    ASSERT_FALSE(got.empty()) << rt::ReadTextFile(cyc_vs_files.stderr_path);
+    for (const auto& v : got) {
+      const auto it = sent.find(v.at("sequence_number").get<std::uint64_t>());
+      ASSERT_NE(it, sent.end()) << v.dump();
+      EXPECT_EQ(Differences(it->second, v), "") << "vehicle state relayed changed:\n"
+                                                << it->second.dump() << "\n"
+                                                << v.dump();
+    }
+  }
 
   // The chain is up once the estimator's heartbeat reaches the Cyclone reader through the edge.
   auto has_estimator = [](const std::vector<Json>& l) {
@@ -550,6 +585,7 @@ TEST(Interop, SiteEdgeRelaysEstimatesToCycloneReadOnly) {
   // reader there (the edge has none), and never reaches the site.
   EXPECT_EQ(cyc_est.Stop(), 0);
   EXPECT_EQ(cyc_hb.Stop(), 0);
+  EXPECT_EQ(cyc_vs.Stop(), 0);
   const auto writer_files = files("cyclone-writer");
   rt::ChildProcess writer(
       {RAILTWIN_CYCLONE_WRITER, "--domain", edge_d, "--estimate", "99", "--linger", "3"},
