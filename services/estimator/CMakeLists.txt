@@ -29,7 +29,7 @@ railtwin_test(railtwin_estimator_service_test
   LABELS dds)
 if(TARGET railtwin_estimator_service_test)
   target_include_directories(railtwin_estimator_service_test PRIVATE
-    "${PROJECT_SOURCE_DIR}/tests/dds")
+    "${PROJECT_SOURCE_DIR}/tests/dds" "${PROJECT_SOURCE_DIR}/tests/support")
   target_compile_definitions(railtwin_estimator_service_test PRIVATE
     RAILTWIN_ESTIMATOR_EXE="$<TARGET_FILE:railtwin-estimator>")
   add_dependencies(railtwin_estimator_service_test railtwin-estimator)

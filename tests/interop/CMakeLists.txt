@@ -41,7 +41,7 @@ railtwin_test(railtwin_interop_test
   LABELS interop)
 if(TARGET railtwin_interop_test)
   target_include_directories(railtwin_interop_test PRIVATE "${PROJECT_SOURCE_DIR}/tests/dds"
-                                                           "${PROJECT_SOURCE_DIR}/services/monitor")
+    "${PROJECT_SOURCE_DIR}/tests/support" "${PROJECT_SOURCE_DIR}/services/monitor")
   target_compile_definitions(railtwin_interop_test PRIVATE
     RAILTWIN_CYCLONE_READER="$<TARGET_FILE:railtwin-cyclone-reader>"
     RAILTWIN_CYCLONE_WRITER="$<TARGET_FILE:railtwin-cyclone-writer>"

@@ -36,10 +36,9 @@
 
 #include "harness.h"
 #include "json_codec.h"
-#include "railtwin/contact/polach.h"
-#include "railtwin/estimator/vehicle.h"
 #include "railtwin/runtime/process.h"
 #include "railtwin/runtime/pubsub.h"
+#include "synthetic_wheelsets.h"
 
 namespace railtwin {
 namespace {
@@ -54,8 +53,7 @@ int InteropDomain(int n) {
   return 140 + n;
 }
 
-// ---- Synthetic axle states: rigid wheelsets with Polach creep forces under rising traction at
-// constant speed (as tests of the estimator service), so that the estimate has a known truth.
+// ---- Synthetic axle states with a known truth (tests/support/synthetic_wheelsets.h).
 
 constexpr std::size_t kAxles = 4;
 constexpr double kSpeed_mps = 15.0;
@@ -68,49 +66,24 @@ struct SyntheticRun {
 };
 
 SyntheticRun Simulate(const std::string& rail, double duration_s) {
-  const estimator::EstimatorVehicle v = estimator::VehiclePreset("re460");
-  const contact::PreparedPatch patch = v.Patch();
-  const contact::PolachParameters params = contact::NamedParameterSet(rail);
+  const auto wheelsets =
+      test_support::SimulateRigidWheelsets<kAxles>(rail, kSpeed_mps, kSamplePeriod_s, duration_s);
   SyntheticRun out;
-  const auto opt = contact::FindAdhesionOptimum(patch, params, kSpeed_mps);
-  out.mu_max = opt.mu_max;
-  const double r = v.wheel_radius_m;
-  const double j = v.axle_inertia_kgm2;
-  constexpr double kStep_s = 1e-4;
-  const int substeps = static_cast<int>(std::lround(kSamplePeriod_s / kStep_s));
-  std::array<double, kAxles> w{}, t{};
-  for (std::size_t i = 0; i < kAxles; ++i) {
-    w[i] = kSpeed_mps / r;
-    t[i] = 2000.0;
-  }
-  const int samples = static_cast<int>(std::lround(duration_s / kSamplePeriod_s));
-  for (int k = 0; k < samples; ++k) {
+  out.mu_max = wheelsets.mu_max;
+  for (std::size_t k = 0; k < wheelsets.omega.size(); ++k) {
     for (std::size_t i = 0; i < kAxles; ++i) {
       msg::AxleState s;
       s.vehicle_id(kVehicle);
       s.axle_index(static_cast<std::uint16_t>(i + 1));
       s.axle_count(kAxles);
-      s.time_s(k * kSamplePeriod_s);
-      s.sequence_number(static_cast<std::uint64_t>(k));
+      s.time_s(static_cast<double>(k) * kSamplePeriod_s);
+      s.sequence_number(k);
       s.step_index(msg::kFreeRunning);
-      s.wheel_speed_radps(w[i]);
-      s.torque_Nm(t[i]);
+      s.wheel_speed_radps(wheelsets.omega[k][i]);
+      s.torque_Nm(wheelsets.torque[k][i]);
       s.has_reference_speed(true);
       s.reference_speed_mps(kSpeed_mps);
       out.states.push_back(s);
-    }
-    for (int n = 0; n < substeps; ++n) {
-      for (std::size_t i = 0; i < kAxles; ++i) {
-        contact::Creepage c;
-        c.sx = (w[i] * r - kSpeed_mps) / kSpeed_mps;
-        const double f = 2.0 * contact::PolachTraction(patch, params, c, kSpeed_mps).fx_N;
-        w[i] += kStep_s * (t[i] - r * f) / j;
-        if (c.sx > 1.4 * opt.creep_opt) {
-          t[i] *= 0.75;
-        } else {
-          t[i] += kStep_s * 12000.0 * (1.0 + 0.05 * static_cast<double>(i));
-        }
-      }
     }
   }
   return out;

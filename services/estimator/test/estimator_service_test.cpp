@@ -17,6 +17,7 @@
 #include "railtwin/contact/polach.h"
 #include "railtwin/estimator/vehicle.h"
 #include "railtwin/runtime/pubsub.h"
+#include "synthetic_wheelsets.h"
 
 namespace railtwin {
 namespace {
@@ -29,53 +30,17 @@ constexpr double kSpeed_mps = 15.0;
 constexpr double kSamplePeriod_s = 4e-3;
 constexpr double kDuration_s = 8.0;
 
-// Rigid wheelsets J dω/dt = T − r F at a constant vehicle speed (a heavy train), F of both
-// wheels by Polach's traction model. The torque rises until the creepage exceeds 1.4× the
-// optimum, is then cut to 75 % and rises again: the traction keeps using the available adhesion.
-struct SyntheticVehicle {
+// Rigid wheelsets under rising traction at a constant speed (tests/support/synthetic_wheelsets.h),
+// one vehicle of the test.
+struct SyntheticVehicle : test_support::SyntheticWheelsets<kAxles> {
   std::uint32_t id = 0;
-  contact::PolachParameters rail;
-  double mu_max = 0.0;                                    // truth at kSpeed_mps [-]
-  double creep_opt = 0.0;                                 // [-]
-  std::vector<std::array<double, kAxles>> omega, torque;  // per sample instant
 };
 
 SyntheticVehicle Simulate(std::uint32_t id, const std::string& rail) {
-  const estimator::EstimatorVehicle v = estimator::VehiclePreset("re460");
-  const contact::PreparedPatch patch = v.Patch();
   SyntheticVehicle out;
+  static_cast<test_support::SyntheticWheelsets<kAxles>&>(out) =
+      test_support::SimulateRigidWheelsets<kAxles>(rail, kSpeed_mps, kSamplePeriod_s, kDuration_s);
   out.id = id;
-  out.rail = contact::NamedParameterSet(rail);
-  const auto opt = contact::FindAdhesionOptimum(patch, out.rail, kSpeed_mps);
-  out.mu_max = opt.mu_max;
-  out.creep_opt = opt.creep_opt;
-  const double r = v.wheel_radius_m;
-  const double j = v.axle_inertia_kgm2;
-  constexpr double kStep_s = 1e-4;
-  const int substeps = static_cast<int>(std::lround(kSamplePeriod_s / kStep_s));
-  std::array<double, kAxles> w{}, t{};
-  for (std::size_t i = 0; i < kAxles; ++i) {
-    w[i] = kSpeed_mps / r;
-    t[i] = 2000.0;
-  }
-  const int samples = static_cast<int>(std::lround(kDuration_s / kSamplePeriod_s));
-  for (int k = 0; k < samples; ++k) {
-    out.omega.push_back(w);
-    out.torque.push_back(t);
-    for (int n = 0; n < substeps; ++n) {
-      for (std::size_t i = 0; i < kAxles; ++i) {
-        contact::Creepage c;
-        c.sx = (w[i] * r - kSpeed_mps) / kSpeed_mps;
-        const double f = 2.0 * contact::PolachTraction(patch, out.rail, c, kSpeed_mps).fx_N;
-        w[i] += kStep_s * (t[i] - r * f) / j;
-        if (c.sx > 1.4 * out.creep_opt) {
-          t[i] *= 0.75;
-        } else {
-          t[i] += kStep_s * 12000.0 * (1.0 + 0.05 * static_cast<double>(i));
-        }
-      }
-    }
-  }
   return out;
 }
 
