@@ -4,3 +4,15 @@
 add_executable(railtwin-edge main.cpp)
 target_link_libraries(railtwin-edge PRIVATE railtwin::runtime CLI11::CLI11 yaml-cpp)
 railtwin_warnings(railtwin-edge)
+
+# Configuration errors of the real process (site domain 145, no edge participant is created).
+railtwin_test(railtwin_edge_config_test
+  SOURCES test/edge_config_test.cpp
+  LIBS railtwin::runtime
+  LABELS dds)
+if(TARGET railtwin_edge_config_test)
+  target_include_directories(railtwin_edge_config_test PRIVATE "${PROJECT_SOURCE_DIR}/tests/dds")
+  target_compile_definitions(railtwin_edge_config_test PRIVATE
+    RAILTWIN_EDGE="$<TARGET_FILE:railtwin-edge>")
+  add_dependencies(railtwin_edge_config_test railtwin-edge)
+endif()

@@ -191,6 +191,16 @@ int main(int argc, char** argv) {
     const char* a = argv[i];
     const char* v = i + 1 < argc ? argv[i + 1] : NULL;
     char* end = NULL;
+    if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+      printf(
+          "railtwin-cyclone-reader --domain D --topic adhesion_estimate|heartbeat|vehicle_state\n"
+          "                        [--count N] [--timeout S] [--volatile]\n"
+          "Prints every sample of railtwin/<topic> (Cyclone DDS, simple discovery) as one JSON\n"
+          "line, as railtwin-monitor --format json. RELIABLE, KEEP_ALL, TRANSIENT_LOCAL for the\n"
+          "latched topics unless --volatile. --timeout default 10 s.\n"
+          "Exit codes: 0 ok, 2 bad usage, 3 DDS failure, 4 --count not reached by --timeout.\n");
+      return 0;
+    }
     if (strcmp(a, "--volatile") == 0) {
       force_volatile = true;
       continue;

@@ -98,18 +98,30 @@ static int WriteAxleStates(dds_entity_t participant, const char* path, uint32_t 
       fclose(in);
       return 2;
     }
+    const char* numbers[] = {t, w, q, r, v};
+    double parsed[5];
+    for (int n = 0; n < 5; ++n) {
+      char* end = NULL;
+      parsed[n] = strtod(numbers[n], &end);
+      if (*end != '\0') {
+        fprintf(stderr, "railtwin-cyclone-writer: %s line %ld: '%s' is not a number\n", path,
+                line_number, numbers[n]);
+        fclose(in);
+        return 2;
+      }
+    }
     s.vehicle_id = vehicle;
     s.axle_index = (uint16_t)axle;
     s.axle_count = (uint16_t)axle_count;
-    s.time_s = strtod(t, NULL);
+    s.time_s = parsed[0];
     s.sequence_number = sequence;
     s.step_index = step;
-    s.wheel_speed_radps = strtod(w, NULL);
-    s.torque_Nm = strtod(q, NULL);
+    s.wheel_speed_radps = parsed[1];
+    s.torque_Nm = parsed[2];
     s.has_rotor_speed = has_rotor != 0;
-    s.rotor_speed_radps = strtod(r, NULL);
+    s.rotor_speed_radps = parsed[3];
     s.has_reference_speed = has_reference != 0;
-    s.reference_speed_mps = strtod(v, NULL);
+    s.reference_speed_mps = parsed[4];
     const dds_return_t rc = dds_write(writer, &s);
     if (rc != DDS_RETCODE_OK) {
       fprintf(stderr, "dds_write (line %ld): %s\n", line_number, dds_strretcode(rc));
@@ -174,6 +186,17 @@ int main(int argc, char** argv) {
     const char* a = argv[i];
     const char* v = i + 1 < argc ? argv[i + 1] : NULL;
     char* end = NULL;
+    if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+      printf(
+          "railtwin-cyclone-writer --domain D --axle-states FILE [--readers N] [--timeout S]\n"
+          "railtwin-cyclone-writer --domain D --estimate VEHICLE [--linger S]\n"
+          "Publishes railtwin/axle_state from FILE (one AxleState per line, the IDL's fields in\n"
+          "order, doubles in any strtod form) once N readers matched, or one latched\n"
+          "AdhesionEstimate of VEHICLE. Cyclone DDS, simple discovery.\n"
+          "Exit codes: 0 ok, 2 bad usage or input, 3 DDS failure, 4 readers not matched or not\n"
+          "acknowledged within --timeout (default 10 s).\n");
+      return 0;
+    }
     if (v == NULL) return Usage("an option without its value");
     if (strcmp(a, "--domain") == 0) {
       domain = strtol(v, &end, 10);
