@@ -16,3 +16,8 @@ if(TARGET railtwin_edge_config_test)
     RAILTWIN_EDGE="$<TARGET_FILE:railtwin-edge>")
   add_dependencies(railtwin_edge_config_test railtwin-edge)
 endif()
+
+# Latency the edge adds (docs/benchmarks.md, "Site edge"); domains 146 and 147 by default.
+add_executable(railtwin-edge-bench bench.cpp)
+target_link_libraries(railtwin-edge-bench PRIVATE railtwin::runtime CLI11::CLI11)
+railtwin_warnings(railtwin-edge-bench)
