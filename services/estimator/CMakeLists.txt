@@ -1,7 +1,8 @@
 # railtwin-estimator: DDS service around railtwin::estimator (issue 6, "The service").
 # The adapter (config, validator, sample assembly, message mapping) has no DDS entity and is
 # unit-tested alone.
-add_library(railtwin_estimator_adapter STATIC src/estimator_adapter.cpp src/resume_state.cpp)
+add_library(railtwin_estimator_adapter STATIC src/estimator_adapter.cpp src/resume_state.cpp
+  src/track_position.cpp)
 add_library(railtwin::estimator_adapter ALIAS railtwin_estimator_adapter)
 target_include_directories(railtwin_estimator_adapter PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src")
 target_link_libraries(railtwin_estimator_adapter

@@ -92,7 +92,14 @@ class SequenceGaps {
 
   void Add(const T& m) {
     if constexpr (requires { m.sequence_number(); }) {
-      Key key{m.vehicle_id(), 0, {}};
+      // AdhesionMap: one instance per line and chunk, described as "line L chunk C".
+      Key key{0, 0, {}};
+      if constexpr (requires { m.vehicle_id(); }) std::get<0>(key) = m.vehicle_id();
+      if constexpr (requires { m.chunk_index(); }) {
+        std::get<0>(key) = m.line_id();
+        std::get<1>(key) = m.chunk_index();
+        std::get<2>(key) = "chunk";
+      }
       if constexpr (requires { m.axle_index(); }) std::get<1>(key) = m.axle_index();
       if constexpr (requires { m.service(); }) std::get<2>(key) = m.service();
       const std::uint64_t seq = m.sequence_number();
@@ -122,6 +129,9 @@ class SequenceGaps {
  private:
   using Key = std::tuple<std::uint32_t, std::uint32_t, std::string>;
   static std::string Describe(const Key& k) {
+    if (std::get<2>(k) == "chunk") {
+      return "line " + std::to_string(std::get<0>(k)) + " chunk " + std::to_string(std::get<1>(k));
+    }
     std::string d = "vehicle " + std::to_string(std::get<0>(k));
     if (std::get<1>(k) != 0) d += " axle " + std::to_string(std::get<1>(k));
     if (!std::get<2>(k).empty()) d += " service " + std::get<2>(k);
@@ -137,7 +147,9 @@ class SequenceGaps {
 template <class T>
 int Monitor(rt::ServiceContext& ctx, const Options& o) {
   typename rt::Subscriber<T>::Options so;
-  if (ctx.vehicle_id() != 0) so.vehicle_id = ctx.vehicle_id();
+  if constexpr (requires(const T& m) { m.vehicle_id(); }) {
+    if (ctx.vehicle_id() != 0) so.vehicle_id = ctx.vehicle_id();
+  }
   if constexpr (requires(const T& m) { m.axle_index(); }) {
     if (o.axle >= 0) {
       const int axle = o.axle;

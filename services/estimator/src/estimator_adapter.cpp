@@ -59,6 +59,7 @@ void EstimatorServiceConfig::Validate() const {
   }
   vehicle.Validate();
   estimator.Validate();
+  track_start.Validate();
 }
 
 namespace {
@@ -130,7 +131,9 @@ EstimatorServiceConfig ParseEstimatorConfig(const YAML::Node& doc,
       // service
       "publish_period_s", "max_vehicles", "input_timeout_s",
       // resume
-      "resume", "state_file", "state_save_period_s", "resume_wait_s", "resume_max_age_s"};
+      "resume", "state_file", "state_save_period_s", "resume_wait_s", "resume_max_age_s",
+      // position
+      "start_line_id", "start_position_m", "start_direction"};
   for (const auto& kv : doc) {
     const std::string key = kv.first.as<std::string>();
     const auto is = [&key](const auto& entry) { return key == entry.first; };
@@ -196,6 +199,20 @@ EstimatorServiceConfig ParseEstimatorConfig(const YAML::Node& doc,
   ReadOptional(doc, "state_save_period_s", c.state_save_period_s);
   ReadOptional(doc, "resume_wait_s", c.resume_wait_s);
   ReadOptional(doc, "resume_max_age_s", c.resume_max_age_s);
+  ReadOptional(doc, "start_line_id", c.track_start.line_id);
+  ReadOptional(doc, "start_position_m", c.track_start.position_m);
+  if (doc["start_direction"]) {
+    std::string d;
+    ReadOptional(doc, "start_direction", d);
+    if (d == "increasing") {
+      c.track_start.direction = msg::TRAVEL_INCREASING;
+    } else if (d == "decreasing") {
+      c.track_start.direction = msg::TRAVEL_DECREASING;
+    } else {
+      throw std::invalid_argument("start_direction: expected increasing or decreasing, got '" + d +
+                                  "'");
+    }
+  }
   return c;
 }
 

@@ -12,6 +12,7 @@
 
 #include "railtwin/estimator/estimator.h"
 #include "railtwin/msg/railtwin.h"
+#include "track_position.h"
 
 namespace YAML {
 class Node;
@@ -46,6 +47,11 @@ struct EstimatorServiceConfig {
   double resume_wait_s = 1.5;
   /// A saved estimate older than this (wall time) is ignored [s], > 0.
   double resume_max_age_s = 300.0;
+  // --- Position (docs/map.md "Position")
+  /// Where dead reckoning starts for a vehicle whose axle states carry no position (keys
+  /// start_line_id, start_position_m, start_direction: increasing | decreasing). line 0: none
+  /// stated, such estimates carry POSITION_NONE.
+  TrackStart track_start;
 
   /// Throws std::invalid_argument naming the field and value (also the library's fields).
   void Validate() const;
@@ -58,7 +64,8 @@ struct EstimatorServiceConfig {
 /// speed_noise_radps, pulses_per_rev, timer_resolution_s, torque_noise_Nm,
 /// reference_speed_noise_mps, output_period_s, min_speed_mps, max_confident_std,
 /// publish_period_s, max_vehicles, input_timeout_s, resume, state_file, state_save_period_s,
-/// resume_wait_s, resume_max_age_s, and the runtime's keys (service.h). An unknown
+/// resume_wait_s, resume_max_age_s, start_line_id, start_position_m, start_direction, and the
+/// runtime's keys (service.h). An unknown
 /// key or a value of the wrong type throws std::invalid_argument naming the key. Not validated
 /// here. preset_override (non-empty, e.g. from the command line) replaces vehicle_preset.
 EstimatorServiceConfig ParseEstimatorConfig(const YAML::Node& doc,

@@ -66,9 +66,12 @@ es::EstimatorServiceConfig LoadConfig(rt::ServiceContext& ctx, const Cli& cli) {
 
 struct VehicleSlot {
   explicit VehicleSlot(const es::EstimatorServiceConfig& cfg)
-      : estimator(cfg.vehicle, cfg.estimator), assembler(cfg.vehicle.axle_count) {}
+      : estimator(cfg.vehicle, cfg.estimator),
+        assembler(cfg.vehicle.axle_count),
+        tracker(cfg.track_start) {}
   est::WheelRailEstimator estimator;
   es::SampleAssembler assembler;
+  es::PositionTracker tracker;
   bool published = false;
   double published_time_s = 0.0;
   est::Health published_health = est::Health::kNoData;
@@ -307,16 +310,23 @@ int Run(rt::ServiceContext& ctx, const es::EstimatorServiceConfig& cfg) {
     } else if (!(s.time_s() <= slot.last_state_time_s)) {
       slot.last_state_time_s = s.time_s();
     }
+    if (s.has_position()) {
+      slot.tracker.Measured(s.time_s(), s.line_id(), s.position_m(), s.direction());
+    }
     completed.clear();
     slot.assembler.Add(s, completed);
     for (const auto& c : completed) {
       const est::Estimate& e = slot.estimator.Update(c.sample);
+      // Every instant advances the dead reckoning, published or not.
+      const es::TrackPosition where =
+          slot.tracker.At(c.sample.time_s, e.vehicle_speed_mps, e.vehicle_speed_std_mps);
       if (!es::Publishable(e)) continue;
       const bool due = !slot.published || e.health != slot.published_health ||
                        e.condition != slot.published_condition ||
                        e.time_s - slot.published_time_s >= cfg.publish_period_s;
       if (!due) continue;
-      for (const auto& m : es::ToMessages(e, s.vehicle_id(), c.step_index, slot.sequence)) {
+      for (auto& m : es::ToMessages(e, s.vehicle_id(), c.step_index, slot.sequence)) {
+        es::StampPosition(m, where, e.vehicle_speed_mps);
         if (pub.Write(m)) ++published;
       }
       ++slot.sequence;

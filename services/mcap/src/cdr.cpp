@@ -64,6 +64,8 @@ RAILTWIN_MCAP_TYPE(ControllerState)
 RAILTWIN_MCAP_TYPE(StepGrant)
 RAILTWIN_MCAP_TYPE(InputsDone)
 RAILTWIN_MCAP_TYPE(Heartbeat)
+RAILTWIN_MCAP_TYPE(AdhesionMap)
+RAILTWIN_MCAP_TYPE(LowAdhesionAhead)
 #undef RAILTWIN_MCAP_TYPE
 
 }  // namespace railtwin::mcap

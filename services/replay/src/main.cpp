@@ -47,6 +47,9 @@ struct Cli {
   std::size_t ack_window_rows = 256;
   std::size_t batch_rows = 0;
   double progress_period_s = 1.0;
+  std::string line_id;
+  std::string direction;
+  double time_offset_s = 0.0;
 };
 
 struct Totals {
@@ -68,6 +71,8 @@ class Replay {
         vehicle_(cli.vehicle_id != 0 ? cli.vehicle_id
                                      : (ctx.vehicle_id() != 0 ? ctx.vehicle_id() : 1)),
         mapper_(vehicle_, scan_.layout.axle_count) {
+    const rp::RunTrack track = rp::ParseRunTrack(scan_.metadata, cli.line_id, cli.direction);
+    mapper_.SetTrack(track.line_id, track.direction);
     // KEEP_ALL, blocking writes: a sample is only dropped from the writer's history once
     // every reliable subscriber acknowledged it, so a slow subscriber throttles the replay
     // instead of losing data. Compatible with the sensor-class readers of the topic.
@@ -137,7 +142,7 @@ class Replay {
     while (!ctx_.stop_requested() && reader.Next(row)) {
       if (!window_.Contains(row.time_s)) continue;
       if (!rate_.max && !ctx_.SleepUntil(pacer.Due(row.time_s + offset_s))) break;
-      mapper_.Map(row, offset_s, samples);
+      mapper_.Map(row, offset_s + cli_.time_offset_s, samples);
       if (batch_pub_) {
         for (auto& s : samples) batch_.states().push_back(std::move(s));
         if (++batch_row_count_ == cli_.batch_rows && !FlushBatch()) return WriteFailed();
@@ -304,6 +309,12 @@ int main(int argc, char** argv) {
                    "of one AxleState per axle and row (bulk replay; 0 = off)");
     app.add_option("--progress-period", cli.progress_period_s,
                    "progress line period [s], 0 = none");
+    app.add_option("--line-id", cli.line_id,
+                   "line the run's position_m is measured along (default: metadata line_id)");
+    app.add_option("--direction", cli.direction,
+                   "increasing | decreasing position (default: metadata direction)");
+    app.add_option("--time-offset", cli.time_offset_s,
+                   "added to every time stamp [s] (runs of a fleet on one clock)");
   };
   spec.run = [&](rt::ServiceContext& ctx) -> int {
     const rp::ReplayRate rate = rp::ParseRate(cli.rate);

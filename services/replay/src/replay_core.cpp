@@ -64,8 +64,48 @@ void SampleMapper::Map(const io::RunSample& row, double time_offset_s,
     s.rotor_speed_radps(s.has_rotor_speed() ? a.rotor_speed_radps : 0.0);
     s.has_reference_speed(has_ref);
     s.reference_speed_mps(has_ref ? row.vehicle_speed_mps : 0.0);
+    s.has_position(std::isfinite(row.position_m));
+    s.line_id(line_id_);
+    s.position_m(s.has_position() ? row.position_m : 0.0);
+    s.direction(direction_);
     out.push_back(std::move(s));
   }
+}
+
+void SampleMapper::SetTrack(std::uint32_t line_id, msg::TravelDirection direction) {
+  line_id_ = line_id;
+  direction_ = direction;
+}
+
+RunTrack ParseRunTrack(const io::RunMetadata& metadata, const std::string& line_override,
+                       const std::string& direction_override) {
+  RunTrack track;
+  const std::string* line = metadata.Find("line_id");
+  const std::string line_text = !line_override.empty() ? line_override : (line ? *line : "");
+  if (!line_text.empty()) {
+    std::size_t used = 0;
+    unsigned long long v = 0;
+    try {
+      v = std::stoull(line_text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != line_text.size() || v == 0 || v > std::numeric_limits<std::uint32_t>::max() ||
+        line_text.front() == '-') {
+      throw std::invalid_argument("line_id = '" + line_text + "' (a positive integer)");
+    }
+    track.line_id = static_cast<std::uint32_t>(v);
+  }
+  const std::string* dir = metadata.Find("direction");
+  const std::string dir_text = !direction_override.empty() ? direction_override : (dir ? *dir : "");
+  if (dir_text == "increasing") {
+    track.direction = msg::TRAVEL_INCREASING;
+  } else if (dir_text == "decreasing") {
+    track.direction = msg::TRAVEL_DECREASING;
+  } else if (!dir_text.empty()) {
+    throw std::invalid_argument("direction = '" + dir_text + "' (increasing or decreasing)");
+  }
+  return track;
 }
 
 Pacer::Pacer(ReplayRate rate, double t0_s, Clock::time_point start)

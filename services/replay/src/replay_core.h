@@ -51,12 +51,28 @@ class SampleMapper {
   /// time_offset_s (used by --loop so time keeps increasing).
   void Map(const io::RunSample& row, double time_offset_s, std::vector<msg::AxleState>& out);
   std::uint64_t missing_axle_samples() const { return missing_; }
+  /// Line and direction stamped with a row's position_m (rows without one publish
+  /// has_position = false). Default: line 0 (not stated), TRAVEL_UNKNOWN.
+  void SetTrack(std::uint32_t line_id, msg::TravelDirection direction);
 
  private:
   std::uint32_t vehicle_id_;
+  std::uint32_t line_id_ = 0;
+  msg::TravelDirection direction_ = msg::TRAVEL_UNKNOWN;
   std::vector<std::uint64_t> sequence_;
   std::uint64_t missing_ = 0;
 };
+
+/// The track of a run: `line_id` and `direction` from the run's metadata (`# line_id: 4010`,
+/// `# direction: increasing | decreasing`), each replaced by a non-empty override (a command
+/// line value). Throws std::invalid_argument naming the key and value when one is not a
+/// positive integer or a direction name.
+struct RunTrack {
+  std::uint32_t line_id = 0;
+  msg::TravelDirection direction = msg::TRAVEL_UNKNOWN;
+};
+RunTrack ParseRunTrack(const io::RunMetadata& metadata, const std::string& line_override,
+                       const std::string& direction_override);
 
 /// Maps run time to wall-clock deadlines: the row at run time t is due at
 /// start + (t - t0) / factor. `max` rates are never paced.

@@ -163,8 +163,12 @@ class TypedReader final : public ReaderHandle {
     while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       received_.fetch_add(1, std::memory_order_relaxed);
-      if ((options_.vehicle_id && sample.vehicle_id() != *options_.vehicle_id) ||
-          (options_.validator && !options_.validator(sample))) {
+      bool other_vehicle = false;
+      // AdhesionMap is per line, not per vehicle: the vehicle filter does not apply.
+      if constexpr (requires { sample.vehicle_id(); }) {
+        other_vehicle = options_.vehicle_id && sample.vehicle_id() != *options_.vehicle_id;
+      }
+      if (other_vehicle || (options_.validator && !options_.validator(sample))) {
         rejected_.fetch_add(1, std::memory_order_relaxed);
         continue;
       }
@@ -196,6 +200,8 @@ RAILTWIN_PUBSUB_TYPE(ControllerState)
 RAILTWIN_PUBSUB_TYPE(StepGrant)
 RAILTWIN_PUBSUB_TYPE(InputsDone)
 RAILTWIN_PUBSUB_TYPE(Heartbeat)
+RAILTWIN_PUBSUB_TYPE(AdhesionMap)
+RAILTWIN_PUBSUB_TYPE(LowAdhesionAhead)
 #undef RAILTWIN_PUBSUB_TYPE
 
 template <class T>
@@ -317,6 +323,8 @@ RAILTWIN_INSTANTIATE(ControllerState)
 RAILTWIN_INSTANTIATE(StepGrant)
 RAILTWIN_INSTANTIATE(InputsDone)
 RAILTWIN_INSTANTIATE(Heartbeat)
+RAILTWIN_INSTANTIATE(AdhesionMap)
+RAILTWIN_INSTANTIATE(LowAdhesionAhead)
 #undef RAILTWIN_INSTANTIATE
 
 }  // namespace railtwin::runtime

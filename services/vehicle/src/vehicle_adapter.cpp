@@ -180,6 +180,8 @@ msg::VehicleState ToVehicleState(const rv::VehicleModel& model, std::span<const 
   v.step_index(h.step_index);
   v.speed_mps(x[SI::kSpeed]);
   v.position_m(x[SI::kPosition]);
+  // The model's position grows with forward motion; the scenario names no line (line_id 0).
+  v.direction(msg::TRAVEL_INCREASING);
   v.acceleration_mps2(d.unbalanced_accel_mps2);
   std::vector<msg::WheelsetState> ws;
   std::vector<msg::WheelContact> wheels;

@@ -24,7 +24,8 @@ template <MessageOf<msg::AxleState> M, class V>
 void VisitFields(M& m, V&& v) {
   RT_F(vehicle_id); RT_F(axle_index); RT_F(axle_count); RT_F(time_s); RT_F(sequence_number);
   RT_F(step_index); RT_F(wheel_speed_radps); RT_F(torque_Nm); RT_F(has_rotor_speed); RT_F(rotor_speed_radps);
-  RT_F(has_reference_speed); RT_F(reference_speed_mps);
+  RT_F(has_reference_speed); RT_F(reference_speed_mps); RT_F(has_position); RT_F(line_id);
+  RT_F(position_m); RT_F(direction);
 }
 template <MessageOf<msg::AxleStateBatch> M, class V>
 void VisitFields(M& m, V&& v) {
@@ -58,7 +59,7 @@ template <MessageOf<msg::VehicleState> M, class V>
 void VisitFields(M& m, V&& v) {
   RT_F(vehicle_id); RT_F(time_s); RT_F(sequence_number); RT_F(step_index); RT_F(speed_mps);
   RT_F(position_m); RT_F(acceleration_mps2); RT_F(wheelsets); RT_F(wheels);
-  RT_F(steering_angle_rad);
+  RT_F(steering_angle_rad); RT_F(line_id); RT_F(direction);
 }
 template <MessageOf<msg::PolachParams> M, class V>
 void VisitFields(M& m, V&& v) {
@@ -70,7 +71,8 @@ void VisitFields(M& m, V&& v) {
   RT_F(vehicle_id); RT_F(axle_index); RT_F(time_s); RT_F(sequence_number); RT_F(step_index);
   RT_F(mu_used); RT_F(mu_max); RT_F(mu_max_std); RT_F(creep_opt); RT_F(creep_opt_std);
   RT_F(polach); RT_F(condition); RT_F(condition_confidence); RT_F(health); RT_F(samples_used);
-  RT_F(residual_rms);
+  RT_F(residual_rms); RT_F(line_id); RT_F(position_m); RT_F(direction); RT_F(position_source);
+  RT_F(position_std_m); RT_F(speed_mps);
 }
 template <MessageOf<msg::ControllerState> M, class V>
 void VisitFields(M& m, V&& v) {
@@ -94,6 +96,23 @@ void VisitFields(M& m, V&& v) {
   RT_F(vehicle_id); RT_F(service); RT_F(sequence_number); RT_F(state); RT_F(uptime_s);
   RT_F(period_s); RT_F(samples_received); RT_F(samples_rejected); RT_F(samples_published);
   RT_F(deadline_misses); RT_F(detail);
+}
+template <MessageOf<msg::MapSegment> M, class V>
+void VisitFields(M& m, V&& v) {
+  RT_F(segment_index); RT_F(has_evidence); RT_F(mu_max); RT_F(mu_max_std); RT_F(condition);
+  RT_F(last_evidence_time_s); RT_F(vehicle_count); RT_F(pass_count); RT_F(conflict_count);
+}
+template <MessageOf<msg::AdhesionMap> M, class V>
+void VisitFields(M& m, V&& v) {
+  RT_F(line_id); RT_F(chunk_index); RT_F(time_s); RT_F(sequence_number); RT_F(segment_length_m);
+  RT_F(line_length_m); RT_F(segment_count); RT_F(segments);
+}
+template <MessageOf<msg::LowAdhesionAhead> M, class V>
+void VisitFields(M& m, V&& v) {
+  RT_F(vehicle_id); RT_F(time_s); RT_F(sequence_number); RT_F(line_id); RT_F(position_m);
+  RT_F(direction); RT_F(lookahead_m); RT_F(threshold); RT_F(warning); RT_F(distance_m);
+  RT_F(segment_start_m); RT_F(segment_end_m); RT_F(mu_max); RT_F(mu_max_std);
+  RT_F(probability_below); RT_F(evidence_age_s);
 }
 #undef RT_F
 // clang-format on
@@ -127,6 +146,17 @@ struct EnumNames<msg::ServiceState> {
 template <>
 struct EnumNames<msg::StepKind> {
   static constexpr std::array<std::string_view, 2> kNames = {"STEP_GRANT", "STEP_FINISH"};
+};
+
+template <>
+struct EnumNames<msg::TravelDirection> {
+  static constexpr std::array<std::string_view, 3> kNames = {"TRAVEL_UNKNOWN", "TRAVEL_INCREASING",
+                                                             "TRAVEL_DECREASING"};
+};
+template <>
+struct EnumNames<msg::PositionSource> {
+  static constexpr std::array<std::string_view, 3> kNames = {"POSITION_NONE", "POSITION_MEASURED",
+                                                             "POSITION_DEAD_RECKONED"};
 };
 
 template <class E>

@@ -21,6 +21,8 @@ inline constexpr std::string_view kControllerState = "railtwin/controller_state"
 inline constexpr std::string_view kStepGrant = "railtwin/lockstep/grant";
 inline constexpr std::string_view kInputsDone = "railtwin/lockstep/done";
 inline constexpr std::string_view kHeartbeat = "railtwin/heartbeat";
+inline constexpr std::string_view kAdhesionMap = "railtwin/adhesion_map";
+inline constexpr std::string_view kLowAdhesionAhead = "railtwin/low_adhesion_ahead";
 }  // namespace topic
 
 // Default topic and QoS class of each message type.
@@ -45,6 +47,8 @@ RAILTWIN_TOPIC_TRAITS(ControllerState, kControllerState, kSensor)
 RAILTWIN_TOPIC_TRAITS(StepGrant, kStepGrant, kLockstep)
 RAILTWIN_TOPIC_TRAITS(InputsDone, kInputsDone, kLockstep)
 RAILTWIN_TOPIC_TRAITS(Heartbeat, kHeartbeat, kLatched)
+RAILTWIN_TOPIC_TRAITS(AdhesionMap, kAdhesionMap, kLatched)
+RAILTWIN_TOPIC_TRAITS(LowAdhesionAhead, kLowAdhesionAhead, kLatched)
 #undef RAILTWIN_TOPIC_TRAITS
 
 // Calls f(std::type_identity<T>{}) for every message type, in the order above.
@@ -61,6 +65,8 @@ void ForEachMessageType(F&& f) {
   f(std::type_identity<msg::StepGrant>{});
   f(std::type_identity<msg::InputsDone>{});
   f(std::type_identity<msg::Heartbeat>{});
+  f(std::type_identity<msg::AdhesionMap>{});
+  f(std::type_identity<msg::LowAdhesionAhead>{});
 }
 
 // Calls f(std::type_identity<T>{}) for the type whose default topic is `name`; false if none.
