@@ -1,0 +1,27 @@
+# railtwin-map: the fleet rail-condition map as a DDS service over railtwin::map (docs/map.md).
+# The adapter (config, message mapping) has no DDS entity and is unit-tested alone.
+add_library(railtwin_map_adapter STATIC src/map_adapter.cpp)
+add_library(railtwin::map_adapter ALIAS railtwin_map_adapter)
+target_include_directories(railtwin_map_adapter PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src")
+target_link_libraries(railtwin_map_adapter PUBLIC railtwin::map railtwin::idl PRIVATE yaml-cpp)
+railtwin_warnings(railtwin_map_adapter)
+
+add_executable(railtwin-map src/main.cpp)
+target_link_libraries(railtwin-map PRIVATE railtwin::map_adapter railtwin::runtime)
+railtwin_warnings(railtwin-map)
+
+railtwin_test(railtwin_map_adapter_test
+  SOURCES test/map_adapter_test.cpp
+  LIBS railtwin::map_adapter yaml-cpp)
+
+# Loopback DDS fleet test of the real process (domain 160).
+railtwin_test(railtwin_map_service_test
+  SOURCES test/map_service_test.cpp
+  LIBS railtwin::runtime railtwin::map_adapter
+  LABELS dds)
+if(TARGET railtwin_map_service_test)
+  target_include_directories(railtwin_map_service_test PRIVATE "${PROJECT_SOURCE_DIR}/tests/dds")
+  target_compile_definitions(railtwin_map_service_test PRIVATE
+    RAILTWIN_MAP_EXE="$<TARGET_FILE:railtwin-map>")
+  add_dependencies(railtwin_map_service_test railtwin-map)
+endif()

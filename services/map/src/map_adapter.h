@@ -1,0 +1,67 @@
+// Adapter between the DDS messages of railtwin-map and railtwin::map: the service
+// configuration, AdhesionEstimate to map evidence, and the map and look-ahead messages. No DDS
+// entity here, so all of it is unit-tested without DDS.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "railtwin/map/fusion.h"
+#include "railtwin/msg/railtwin.h"
+
+namespace YAML {
+class Node;
+}
+
+namespace railtwin::map_service {
+
+/// Everything railtwin-map is configured with (deploy/config/map.yaml).
+struct MapServiceConfig {
+  map::MapConfig map;
+  /// Wall time between publications of the changed map chunks and the look-ahead warnings
+  /// [s], > 0.
+  double publish_period_s = 1.0;
+  /// Every chunk of every line is republished at least this often (its σ ages) [s], > 0.
+  double full_publish_period_s = 30.0;
+  /// LowAdhesionAhead: μ_max below this is low [-], in (0, 1.5).
+  double warning_threshold = 0.15;
+  /// A segment warns when P(μ_max < warning_threshold) reaches this [-], in (0, 1).
+  double warn_probability = 0.25;
+  /// Look-ahead = max(min_lookahead_m, v·reaction_time_s + v²/(2·braking_decel_mps2)).
+  double braking_decel_mps2 = 0.5;  ///< service braking on poor rail [m/s²], > 0
+  double reaction_time_s = 10.0;    ///< driver and brake build-up [s], >= 0
+  double min_lookahead_m = 500.0;   ///< [m], >= 0
+  /// Throws std::invalid_argument naming the field and value (also the library's).
+  void Validate() const;
+};
+
+/// Reads the service keys (a null node gives the defaults, which have no line: `lines` is
+/// required). Keys: segment_length_m, lines (a list of {line_id, length_m}),
+/// drift_var_rate_1ps, gate, conflict_weight, min_evidence_std, max_evidence_std,
+/// accept_degraded, max_position_std_m, max_speed_mps, jump_tolerance_m, pass_timeout_s,
+/// publish_period_s, full_publish_period_s, warning_threshold, warn_probability,
+/// braking_decel_mps2, reaction_time_s, min_lookahead_m, and the runtime's keys. An unknown key
+/// throws std::invalid_argument naming it. Not validated here.
+MapServiceConfig ParseMapConfig(const YAML::Node& doc);
+
+map::Health ToMapHealth(msg::EstimatorHealth h);
+map::Direction ToMapDirection(msg::TravelDirection d);
+msg::TravelDirection ToMsgDirection(map::Direction d);
+/// "dry", "wet", "low", "very_low" to the enum; anything else RAIL_UNKNOWN.
+msg::RailCondition ToMsgCondition(const std::string& name);
+
+/// The vehicle estimate (axle_index 0) as map evidence (position_source NONE: no position).
+map::Evidence ToEvidence(const msg::AdhesionEstimate& e);
+
+/// Chunk `chunk` (segments chunk·kMaxMapSegments ..) of a line at time_s.
+msg::AdhesionMap ToMapChunk(const map::AdhesionMapFusion& fusion, std::uint32_t line_id,
+                            std::size_t chunk, double time_s, std::uint64_t sequence_number);
+std::size_t ChunkCount(const map::AdhesionMapFusion& fusion, std::uint32_t line_id);
+
+/// The look-ahead of a vehicle at its last estimate.
+msg::LowAdhesionAhead ToWarning(const map::AdhesionMapFusion& fusion, const MapServiceConfig& cfg,
+                                const msg::AdhesionEstimate& last, double time_s,
+                                std::uint64_t sequence_number);
+
+}  // namespace railtwin::map_service

@@ -1,0 +1,248 @@
+// railtwin::map: the fleet rail-condition map. Fuses the adhesion estimates of any number of
+// vehicles per track segment into μ_max with a standard deviation that grows with the age of
+// the evidence and shrinks with agreeing vehicles (docs/map.md). Pure: values in, values out,
+// time passed in; no clock, thread, file or DDS.
+//
+// Per segment the state is a scalar Kalman filter on μ_max with a random-walk process:
+//   predict:  P(t) = P(t0) + q·(t − t0)                      (q = drift_var_rate_1ps)
+//   update:   ν = z − m, S = P + R, K = P/S, m += K·ν, P = (1 − K)·P      if ν² ≤ g²·S
+// One vehicle's pass over a segment is one observation (z, R) = its newest estimate there: the
+// estimator's successive estimates share its fit's memory and are not independent, so fusing
+// each of them would shrink σ for nothing. A pass that conflicts (ν² > g²·S) is fused as the
+// moment-matched mixture of "the rail changed" (weight w = conflict_weight, N(z, R)) and "this
+// vehicle is wrong" (1 − w, N(m, P)):
+//   m' = m + w·ν,  P' = w·R + (1 − w)·P + w·(1 − w)·ν²
+// so one vehicle that disagrees makes the segment uncertain, and the next one that agrees with
+// either side settles it.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+namespace railtwin::map {
+
+enum class Direction : std::uint8_t { kUnknown, kIncreasing, kDecreasing };
+
+/// The estimator's health as published (msg::EstimatorHealth).
+enum class Health : std::uint8_t { kInitialising, kOk, kDegraded, kNotObservable, kFailed };
+
+/// A line the map knows: positions along it run from 0 to length_m.
+struct Line {
+  std::uint32_t line_id = 0;  ///< > 0, unique
+  double length_m = 0.0;      ///< > 0, finite
+};
+
+/// A rail-condition class: μ_max ≥ mu_max_min (bands in descending order of mu_max_min; below
+/// the last is the last's class). Defaults are the estimator's (docs/estimator.md).
+struct Band {
+  std::string name;
+  double mu_max_min = 0.0;  ///< [-]
+};
+
+struct MapConfig {
+  /// Segment length [m], > 0. A line has ceil(length_m / segment_length_m) segments.
+  double segment_length_m = 50.0;
+  /// The lines estimates may lie on; others are rejected (kUnknownLine). At least one.
+  std::vector<Line> lines;
+  /// Random-walk variance rate of a segment's μ_max [1/s], >= 0: σ grows by
+  /// sqrt(q·Δt) without evidence. Default (0.07)²/3600: ±0.07 after one hour, ±0.17 after six,
+  /// the spread between wet and dry rail — leaf and moisture patches build and dry within hours.
+  double drift_var_rate_1ps = 0.07 * 0.07 / 3600.0;
+  /// Normalised innovation beyond which a pass conflicts with the map [-], > 0.
+  double gate = 3.0;
+  /// Weight of a conflicting pass ("the rail changed") in the mixture [-], in (0, 1).
+  double conflict_weight = 0.5;
+  /// Floor of an estimate's σ [-], >= 0: the estimator's linearised σ of a steady fit can be
+  /// smaller than its bias (docs/estimator.md, accuracy tables: errors up to about 0.01 with
+  /// health ok), and n passes must not shrink the map below what their errors support.
+  double min_evidence_std = 0.01;
+  /// Estimates with a larger σ hold no evidence of the rail and are ignored [-], > 0.
+  double max_evidence_std = 0.06;
+  /// Health values that hold evidence: kOk always; kDegraded only with this flag.
+  bool accept_degraded = false;
+  /// Estimates whose position σ exceeds this are ignored (kPositionUncertain) [m], > 0.
+  double max_position_std_m = 100.0;
+  /// Position jump test: |Δx| > max_speed_mps·Δt + jump_tolerance_m between two estimates of a
+  /// vehicle is a jump (rejected; a second estimate that agrees with the jumped position
+  /// re-synchronises the vehicle there) [m/s], > 0, and [m], >= 0.
+  double max_speed_mps = 90.0;
+  double jump_tolerance_m = 100.0;
+  /// A vehicle's pass over a segment ends (is committed) when it has no estimate in another
+  /// segment for this long [s], > 0.
+  double pass_timeout_s = 120.0;
+  std::vector<Band> bands = {{"dry", 0.32}, {"wet", 0.15}, {"low", 0.08}, {"very_low", 0.0}};
+
+  /// Throws std::invalid_argument naming the field and value.
+  void Validate() const;
+};
+
+/// One published adhesion estimate (the vehicle's, axle 0).
+struct Evidence {
+  std::uint32_t vehicle_id = 0;  ///< > 0
+  double time_s = 0.0;           ///< on the fleet's common clock
+  std::uint32_t line_id = 0;
+  double position_m = 0.0;
+  bool has_position = false;
+  double position_std_m = 0.0;
+  Direction direction = Direction::kUnknown;
+  double mu_max = 0.0;      ///< [-]
+  double mu_max_std = 0.0;  ///< [-]
+  Health health = Health::kInitialising;
+};
+
+enum class AddResult : std::uint8_t {
+  kFused,              ///< counted as evidence of its segment
+  kNotEvidence,        ///< health without evidence or σ above max_evidence_std (not an error)
+  kRepeated,           ///< the same μ_max and σ as the vehicle's previous estimate (latched)
+  kBadValue,           ///< vehicle 0, non-finite time, μ_max or σ, μ_max outside [0, 1.5]
+  kNoPosition,         ///< the estimate carries no position
+  kUnknownLine,        ///< line not in MapConfig::lines
+  kOffLine,            ///< position outside [0, length] of the line
+  kPositionUncertain,  ///< position σ above max_position_std_m
+  kPositionJump,       ///< implausible jump since the vehicle's previous estimate
+  kClockBackwards,     ///< time not after the vehicle's previous estimate
+};
+const char* AddResultName(AddResult r);
+
+/// How many estimates ended how (index: AddResult).
+struct Counters {
+  std::uint64_t by_result[10] = {};
+  std::uint64_t conflicts = 0;  ///< passes fused as a conflict mixture
+  std::uint64_t passes = 0;     ///< passes committed
+  std::uint64_t resyncs = 0;    ///< vehicles re-synchronised after a position jump
+  std::uint64_t Count(AddResult r) const { return by_result[static_cast<int>(r)]; }
+  /// Estimates rejected as bad input (bad value, no position, unknown line, off line,
+  /// position uncertain or jump, clock backwards).
+  std::uint64_t Rejected() const;
+};
+
+/// A segment of the map at a given time.
+struct SegmentView {
+  std::size_t index = 0;
+  double start_m = 0.0;
+  double end_m = 0.0;
+  bool has_evidence = false;
+  double mu_max = 0.0;      ///< [-], 0 without evidence
+  double mu_max_std = 0.0;  ///< [-], aged to the query time
+  std::string condition = "unknown";
+  double last_evidence_time_s = 0.0;
+  std::uint32_t vehicle_count = 0;  ///< distinct vehicles fused
+  std::uint32_t pass_count = 0;     ///< passes (committed and in progress)
+  std::uint32_t conflict_count = 0;
+};
+
+/// Standard normal distribution function.
+double NormalCdf(double x);
+
+struct LookAheadQuery {
+  std::uint32_t line_id = 0;
+  double position_m = 0.0;
+  Direction direction = Direction::kIncreasing;  ///< kUnknown searches nothing
+  double lookahead_m = 2000.0;                   ///< >= 0
+  double threshold = 0.15;                       ///< μ_max threshold [-]
+  /// A segment warns when P(μ_max < threshold) >= this [-], in (0, 1).
+  double warn_probability = 0.25;
+  double time_s = 0.0;
+};
+
+struct LookAheadResult {
+  bool searched = false;  ///< false: unknown line or direction
+  bool warning = false;
+  double distance_m = 0.0;  ///< from position_m to the segment's near edge (0 if inside)
+  SegmentView segment;
+  double probability_below = 0.0;
+  double evidence_age_s = 0.0;
+};
+
+/// Braking distance to search ahead: max(min_m, v·reaction_s + v²/(2·decel_mps2)).
+double LookAheadDistance(double speed_mps, double decel_mps2 = 0.5, double reaction_s = 10.0,
+                         double min_m = 500.0);
+
+class AdhesionMapFusion {
+ public:
+  /// Validates the configuration (std::invalid_argument).
+  explicit AdhesionMapFusion(MapConfig config);
+
+  /// Takes one estimate. Commits the vehicle's previous pass when it moved to another segment.
+  AddResult Add(const Evidence& e);
+  /// Commits passes that saw no estimate for pass_timeout_s before time_s.
+  void Advance(double time_s);
+
+  std::size_t SegmentCount(std::uint32_t line_id) const;  ///< 0 for an unknown line
+  const Line* FindLine(std::uint32_t line_id) const;
+  /// Segment `index` of a line at time_s (committed state aged to time_s, passes in progress
+  /// fused in). An unknown line or index gives a view without evidence.
+  SegmentView Segment(std::uint32_t line_id, std::size_t index, double time_s) const;
+  LookAheadResult LookAhead(const LookAheadQuery& q) const;
+
+  /// Segments whose state changed since the last call (sorted, each once), then cleared.
+  std::vector<std::size_t> TakeChanged(std::uint32_t line_id);
+  /// Newest estimate time seen (the fleet clock); 0 before the first.
+  double time_s() const { return time_s_; }
+  const Counters& counters() const { return counters_; }
+  const MapConfig& config() const { return config_; }
+  /// Bytes held by the map state (segments, vehicles), for the scale estimate.
+  std::size_t MemoryBytes() const;
+
+ private:
+  struct Pass {
+    std::uint32_t vehicle_id = 0;
+    double z = 0.0;
+    double r = 0.0;
+    double time_s = 0.0;
+  };
+  struct SegmentState {
+    bool has = false;
+    double mean = 0.0;
+    double var = 0.0;
+    double time_s = 0.0;           // of the committed state
+    double last_evidence_s = 0.0;  // newest evidence, passes included
+    std::uint32_t passes = 0;
+    std::uint32_t conflicts = 0;
+    std::vector<std::uint32_t> vehicles;  // sorted, distinct
+    std::vector<Pass> active;
+    bool changed = false;
+  };
+  struct LineState {
+    Line line;
+    std::vector<SegmentState> segments;
+    std::vector<std::size_t> changed;
+  };
+  struct VehicleState {
+    bool has_last = false;
+    double time_s = 0.0;
+    std::uint32_t line_id = 0;
+    double position_m = 0.0;
+    bool has_candidate = false;  // jumped position awaiting confirmation
+    double candidate_time_s = 0.0;
+    std::uint32_t candidate_line = 0;
+    double candidate_m = 0.0;
+    bool in_pass = false;
+    std::uint32_t pass_line = 0;
+    std::size_t pass_segment = 0;
+    double pass_time_s = 0.0;
+    bool has_value = false;
+    double last_mu = 0.0;
+    double last_std = 0.0;
+  };
+
+  LineState* FindLineState(std::uint32_t line_id);
+  const LineState* FindLineState(std::uint32_t line_id) const;
+  bool Consistent(double t0, std::uint32_t l0, double x0, const Evidence& e) const;
+  void CommitPass(std::uint32_t vehicle_id, VehicleState& v);
+  void MarkChanged(LineState& l, std::size_t i);
+  /// Fuses one observation into (mean, var) at its time; returns true on a conflict.
+  bool Fuse(bool& has, double& mean, double& var, double z, double r) const;
+  std::string ClassOf(double mu) const;
+
+  MapConfig config_;
+  std::vector<LineState> lines_;  // sorted by line_id
+  std::unordered_map<std::uint32_t, VehicleState> vehicles_;
+  Counters counters_;
+  double time_s_ = 0.0;
+};
+
+}  // namespace railtwin::map

@@ -1,0 +1,382 @@
+#include "railtwin/map/fusion.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace railtwin::map {
+
+namespace {
+
+std::string Num(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+void Require(bool ok, const std::string& field, double value, const char* rule) {
+  if (!ok)
+    throw std::invalid_argument("MapConfig." + field + " = " + Num(value) + " (" + rule + ")");
+}
+
+// Variance after a random walk of rate q from t0 to t (time that goes back adds nothing).
+double Aged(double var, double q, double t0, double t) { return var + q * std::max(0.0, t - t0); }
+
+constexpr double kMaxMu = 1.5;
+
+}  // namespace
+
+const char* AddResultName(AddResult r) {
+  switch (r) {
+    case AddResult::kFused:
+      return "fused";
+    case AddResult::kNotEvidence:
+      return "not evidence";
+    case AddResult::kRepeated:
+      return "repeated";
+    case AddResult::kBadValue:
+      return "bad value";
+    case AddResult::kNoPosition:
+      return "no position";
+    case AddResult::kUnknownLine:
+      return "unknown line";
+    case AddResult::kOffLine:
+      return "off the line";
+    case AddResult::kPositionUncertain:
+      return "position uncertain";
+    case AddResult::kPositionJump:
+      return "position jump";
+    case AddResult::kClockBackwards:
+      return "clock backwards";
+  }
+  return "?";
+}
+
+std::uint64_t Counters::Rejected() const {
+  return Count(AddResult::kBadValue) + Count(AddResult::kNoPosition) +
+         Count(AddResult::kUnknownLine) + Count(AddResult::kOffLine) +
+         Count(AddResult::kPositionUncertain) + Count(AddResult::kPositionJump) +
+         Count(AddResult::kClockBackwards);
+}
+
+void MapConfig::Validate() const {
+  Require(segment_length_m > 0.0 && std::isfinite(segment_length_m), "segment_length_m",
+          segment_length_m, "> 0 m");
+  if (lines.empty()) throw std::invalid_argument("MapConfig.lines: empty (at least one line)");
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const std::string f = "lines[" + std::to_string(i) + "].";
+    Require(lines[i].line_id > 0, f + "line_id", lines[i].line_id, "> 0");
+    Require(lines[i].length_m > 0.0 && std::isfinite(lines[i].length_m), f + "length_m",
+            lines[i].length_m, "> 0 m, finite");
+    for (std::size_t j = 0; j < i; ++j) {
+      Require(lines[j].line_id != lines[i].line_id, f + "line_id", lines[i].line_id, "unique");
+    }
+    Require(lines[i].length_m / segment_length_m < 1e7, f + "length_m", lines[i].length_m,
+            "at most 1e7 segments");
+  }
+  Require(drift_var_rate_1ps >= 0.0 && std::isfinite(drift_var_rate_1ps), "drift_var_rate_1ps",
+          drift_var_rate_1ps, ">= 0 1/s");
+  Require(gate > 0.0 && std::isfinite(gate), "gate", gate, "> 0");
+  Require(conflict_weight > 0.0 && conflict_weight < 1.0, "conflict_weight", conflict_weight,
+          "in (0, 1)");
+  Require(min_evidence_std >= 0.0 && std::isfinite(min_evidence_std), "min_evidence_std",
+          min_evidence_std, ">= 0");
+  Require(max_evidence_std > 0.0 && std::isfinite(max_evidence_std), "max_evidence_std",
+          max_evidence_std, "> 0");
+  Require(max_position_std_m > 0.0, "max_position_std_m", max_position_std_m, "> 0 m");
+  Require(max_speed_mps > 0.0 && std::isfinite(max_speed_mps), "max_speed_mps", max_speed_mps,
+          "> 0 m/s");
+  Require(jump_tolerance_m >= 0.0 && std::isfinite(jump_tolerance_m), "jump_tolerance_m",
+          jump_tolerance_m, ">= 0 m");
+  Require(pass_timeout_s > 0.0 && std::isfinite(pass_timeout_s), "pass_timeout_s", pass_timeout_s,
+          "> 0 s");
+  if (bands.empty()) throw std::invalid_argument("MapConfig.bands: empty (at least one band)");
+  for (std::size_t i = 0; i < bands.size(); ++i) {
+    const std::string f = "bands[" + std::to_string(i) + "].mu_max_min";
+    Require(std::isfinite(bands[i].mu_max_min), f, bands[i].mu_max_min, "finite");
+    if (i > 0)
+      Require(bands[i].mu_max_min < bands[i - 1].mu_max_min, f, bands[i].mu_max_min, "descending");
+  }
+}
+
+double NormalCdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+double LookAheadDistance(double speed_mps, double decel_mps2, double reaction_s, double min_m) {
+  const double v = std::isfinite(speed_mps) ? std::abs(speed_mps) : 0.0;
+  const double brake = decel_mps2 > 0.0 ? v * v / (2.0 * decel_mps2) : 0.0;
+  return std::max(min_m, v * std::max(0.0, reaction_s) + brake);
+}
+
+AdhesionMapFusion::AdhesionMapFusion(MapConfig config) : config_(std::move(config)) {
+  config_.Validate();
+  for (const Line& l : config_.lines) {
+    LineState s;
+    s.line = l;
+    s.segments.resize(
+        static_cast<std::size_t>(std::ceil(l.length_m / config_.segment_length_m - 1e-9)));
+    if (s.segments.empty()) s.segments.resize(1);
+    lines_.push_back(std::move(s));
+  }
+  std::sort(lines_.begin(), lines_.end(),
+            [](const LineState& a, const LineState& b) { return a.line.line_id < b.line.line_id; });
+}
+
+AdhesionMapFusion::LineState* AdhesionMapFusion::FindLineState(std::uint32_t id) {
+  auto it =
+      std::lower_bound(lines_.begin(), lines_.end(), id,
+                       [](const LineState& l, std::uint32_t v) { return l.line.line_id < v; });
+  return it != lines_.end() && it->line.line_id == id ? &*it : nullptr;
+}
+const AdhesionMapFusion::LineState* AdhesionMapFusion::FindLineState(std::uint32_t id) const {
+  return const_cast<AdhesionMapFusion*>(this)->FindLineState(id);
+}
+const Line* AdhesionMapFusion::FindLine(std::uint32_t id) const {
+  const LineState* l = FindLineState(id);
+  return l ? &l->line : nullptr;
+}
+std::size_t AdhesionMapFusion::SegmentCount(std::uint32_t id) const {
+  const LineState* l = FindLineState(id);
+  return l ? l->segments.size() : 0;
+}
+
+bool AdhesionMapFusion::Consistent(double t0, std::uint32_t l0, double x0,
+                                   const Evidence& e) const {
+  if (e.line_id != l0) return false;
+  const double dt = e.time_s - t0;
+  return std::abs(e.position_m - x0) <= config_.max_speed_mps * dt + config_.jump_tolerance_m;
+}
+
+bool AdhesionMapFusion::Fuse(bool& has, double& mean, double& var, double z, double r) const {
+  if (!has) {
+    has = true;
+    mean = z;
+    var = r;
+    return false;
+  }
+  const double nu = z - mean;
+  const double s = var + r;
+  if (nu * nu <= config_.gate * config_.gate * s) {
+    const double k = var / s;
+    mean += k * nu;
+    var = (1.0 - k) * var;
+    return false;
+  }
+  const double w = config_.conflict_weight;
+  mean += w * nu;
+  var = w * r + (1.0 - w) * var + w * (1.0 - w) * nu * nu;
+  return true;
+}
+
+void AdhesionMapFusion::MarkChanged(LineState& l, std::size_t i) {
+  if (!l.segments[i].changed) {
+    l.segments[i].changed = true;
+    l.changed.push_back(i);
+  }
+}
+
+void AdhesionMapFusion::CommitPass(std::uint32_t vehicle_id, VehicleState& v) {
+  if (!v.in_pass) return;
+  v.in_pass = false;
+  LineState* l = FindLineState(v.pass_line);
+  if (l == nullptr || v.pass_segment >= l->segments.size()) return;
+  SegmentState& s = l->segments[v.pass_segment];
+  auto it = std::find_if(s.active.begin(), s.active.end(),
+                         [&](const Pass& p) { return p.vehicle_id == vehicle_id; });
+  if (it == s.active.end()) return;
+  const Pass p = *it;
+  s.active.erase(it);
+  if (s.has) s.var = Aged(s.var, config_.drift_var_rate_1ps, s.time_s, p.time_s);
+  if (Fuse(s.has, s.mean, s.var, p.z, p.r)) {
+    ++s.conflicts;
+    ++counters_.conflicts;
+  }
+  s.time_s = std::max(s.time_s, p.time_s);
+  ++s.passes;
+  ++counters_.passes;
+  auto vit = std::lower_bound(s.vehicles.begin(), s.vehicles.end(), vehicle_id);
+  if (vit == s.vehicles.end() || *vit != vehicle_id) s.vehicles.insert(vit, vehicle_id);
+  MarkChanged(*l, v.pass_segment);
+}
+
+AddResult AdhesionMapFusion::Add(const Evidence& e) {
+  const auto done = [this](AddResult r) {
+    ++counters_.by_result[static_cast<int>(r)];
+    return r;
+  };
+  if (e.vehicle_id == 0 || !std::isfinite(e.time_s) || !std::isfinite(e.mu_max) ||
+      !std::isfinite(e.mu_max_std) || e.mu_max < 0.0 || e.mu_max > kMaxMu || e.mu_max_std < 0.0) {
+    return done(AddResult::kBadValue);
+  }
+  if (!e.has_position) return done(AddResult::kNoPosition);
+  if (!std::isfinite(e.position_m) ||
+      !(std::isfinite(e.position_std_m) && e.position_std_m >= 0.0)) {
+    return done(AddResult::kBadValue);
+  }
+  LineState* line = FindLineState(e.line_id);
+  if (line == nullptr) return done(AddResult::kUnknownLine);
+  if (e.position_m < 0.0 || e.position_m > line->line.length_m) return done(AddResult::kOffLine);
+  if (e.position_std_m > config_.max_position_std_m) return done(AddResult::kPositionUncertain);
+
+  VehicleState& v = vehicles_[e.vehicle_id];
+  if (v.has_last && !(e.time_s > v.time_s)) return done(AddResult::kClockBackwards);
+  if (v.has_last && !Consistent(v.time_s, v.line_id, v.position_m, e)) {
+    // A second estimate that agrees with the jumped-to place is a relocation (a new run, a
+    // position reset): follow it. A lone jump is a bad position.
+    if (v.has_candidate && e.time_s > v.candidate_time_s &&
+        Consistent(v.candidate_time_s, v.candidate_line, v.candidate_m, e)) {
+      v.has_candidate = false;
+      ++counters_.resyncs;
+      CommitPass(e.vehicle_id, v);
+    } else {
+      v.has_candidate = true;
+      v.candidate_time_s = e.time_s;
+      v.candidate_line = e.line_id;
+      v.candidate_m = e.position_m;
+      return done(AddResult::kPositionJump);
+    }
+  }
+  v.has_candidate = false;
+  v.has_last = true;
+  v.time_s = e.time_s;
+  v.line_id = e.line_id;
+  v.position_m = e.position_m;
+  time_s_ = std::max(time_s_, e.time_s);
+
+  const bool healthy =
+      e.health == Health::kOk || (config_.accept_degraded && e.health == Health::kDegraded);
+  if (!healthy || e.mu_max_std > config_.max_evidence_std) return done(AddResult::kNotEvidence);
+  if (v.has_value && e.mu_max == v.last_mu && e.mu_max_std == v.last_std) {
+    return done(AddResult::kRepeated);
+  }
+  v.has_value = true;
+  v.last_mu = e.mu_max;
+  v.last_std = e.mu_max_std;
+
+  const std::size_t seg =
+      std::min(line->segments.size() - 1,
+               static_cast<std::size_t>(std::floor(e.position_m / config_.segment_length_m)));
+  if (v.in_pass && (v.pass_line != e.line_id || v.pass_segment != seg)) CommitPass(e.vehicle_id, v);
+  SegmentState& s = line->segments[seg];
+  const double sd = std::max(e.mu_max_std, config_.min_evidence_std);
+  const Pass p{e.vehicle_id, e.mu_max, sd * sd, e.time_s};
+  auto it = std::find_if(s.active.begin(), s.active.end(),
+                         [&](const Pass& a) { return a.vehicle_id == e.vehicle_id; });
+  if (it == s.active.end()) {
+    s.active.push_back(p);
+  } else {
+    *it = p;  // the newest estimate of this pass holds the most evidence of this rail
+  }
+  s.last_evidence_s = std::max(s.last_evidence_s, e.time_s);
+  v.in_pass = true;
+  v.pass_line = e.line_id;
+  v.pass_segment = seg;
+  v.pass_time_s = e.time_s;
+  MarkChanged(*line, seg);
+  return done(AddResult::kFused);
+}
+
+void AdhesionMapFusion::Advance(double time_s) {
+  for (auto& [id, v] : vehicles_) {
+    if (v.in_pass && time_s - v.pass_time_s > config_.pass_timeout_s) CommitPass(id, v);
+  }
+}
+
+std::string AdhesionMapFusion::ClassOf(double mu) const {
+  for (const Band& b : config_.bands) {
+    if (mu >= b.mu_max_min) return b.name;
+  }
+  return config_.bands.back().name;
+}
+
+SegmentView AdhesionMapFusion::Segment(std::uint32_t line_id, std::size_t index,
+                                       double time_s) const {
+  SegmentView out;
+  out.index = index;
+  const LineState* l = FindLineState(line_id);
+  if (l == nullptr || index >= l->segments.size()) return out;
+  out.start_m = static_cast<double>(index) * config_.segment_length_m;
+  out.end_m = std::min(l->line.length_m, out.start_m + config_.segment_length_m);
+  const SegmentState& s = l->segments[index];
+  bool has = s.has;
+  double mean = s.mean;
+  double var = s.var;
+  double t = s.time_s;
+  std::uint32_t conflicts = s.conflicts;
+  std::uint32_t vehicles = static_cast<std::uint32_t>(s.vehicles.size());
+  std::vector<Pass> passes = s.active;
+  std::sort(passes.begin(), passes.end(),
+            [](const Pass& a, const Pass& b) { return a.time_s < b.time_s; });
+  for (const Pass& p : passes) {
+    if (has) var = Aged(var, config_.drift_var_rate_1ps, t, p.time_s);
+    if (Fuse(has, mean, var, p.z, p.r)) ++conflicts;
+    t = std::max(t, p.time_s);
+    if (!std::binary_search(s.vehicles.begin(), s.vehicles.end(), p.vehicle_id)) ++vehicles;
+  }
+  if (!has) return out;
+  var = Aged(var, config_.drift_var_rate_1ps, t, time_s);
+  out.has_evidence = true;
+  out.mu_max = mean;
+  out.mu_max_std = std::sqrt(var);
+  out.condition = ClassOf(mean);
+  out.last_evidence_time_s = s.last_evidence_s;
+  out.vehicle_count = vehicles;
+  out.pass_count = s.passes + static_cast<std::uint32_t>(passes.size());
+  out.conflict_count = conflicts;
+  return out;
+}
+
+LookAheadResult AdhesionMapFusion::LookAhead(const LookAheadQuery& q) const {
+  LookAheadResult r;
+  const LineState* l = FindLineState(q.line_id);
+  if (l == nullptr || q.direction == Direction::kUnknown || !std::isfinite(q.position_m)) return r;
+  r.searched = true;
+  const double L = config_.segment_length_m;
+  const double x = std::clamp(q.position_m, 0.0, l->line.length_m);
+  const auto n = static_cast<std::ptrdiff_t>(l->segments.size());
+  std::ptrdiff_t i = std::min<std::ptrdiff_t>(n - 1, static_cast<std::ptrdiff_t>(x / L));
+  const std::ptrdiff_t step = q.direction == Direction::kIncreasing ? 1 : -1;
+  for (; i >= 0 && i < n; i += step) {
+    const SegmentView s = Segment(q.line_id, static_cast<std::size_t>(i), q.time_s);
+    const double near = step > 0 ? s.start_m - x : x - s.end_m;
+    const double d = std::max(0.0, near);
+    if (d > q.lookahead_m) break;
+    if (!s.has_evidence) continue;
+    const double p = s.mu_max_std > 0.0 ? NormalCdf((q.threshold - s.mu_max) / s.mu_max_std)
+                                        : (s.mu_max < q.threshold ? 1.0 : 0.0);
+    if (p >= q.warn_probability) {
+      r.warning = true;
+      r.distance_m = d;
+      r.segment = s;
+      r.probability_below = p;
+      r.evidence_age_s = std::max(0.0, q.time_s - s.last_evidence_time_s);
+      return r;
+    }
+  }
+  return r;
+}
+
+std::vector<std::size_t> AdhesionMapFusion::TakeChanged(std::uint32_t line_id) {
+  LineState* l = FindLineState(line_id);
+  if (l == nullptr) return {};
+  std::vector<std::size_t> out;
+  out.swap(l->changed);
+  for (std::size_t i : out) l->segments[i].changed = false;
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::size_t AdhesionMapFusion::MemoryBytes() const {
+  std::size_t b = sizeof(*this);
+  for (const LineState& l : lines_) {
+    b += sizeof(l) + l.segments.capacity() * sizeof(SegmentState) +
+         l.changed.capacity() * sizeof(std::size_t);
+    for (const SegmentState& s : l.segments) {
+      b += s.vehicles.capacity() * sizeof(std::uint32_t) + s.active.capacity() * sizeof(Pass);
+    }
+  }
+  b += vehicles_.size() * (sizeof(VehicleState) + sizeof(std::uint32_t) + 2 * sizeof(void*));
+  return b;
+}
+
+}  // namespace railtwin::map

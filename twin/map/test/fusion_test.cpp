@@ -1,0 +1,287 @@
+// railtwin::map fusion against closed-form Kalman results: agreeing vehicles (inverse-variance
+// weighting), ageing (random walk), conflicts (the moment-matched mixture), health, passes, the
+// look-ahead, and bad input rejected and counted.
+#include "railtwin/map/fusion.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace railtwin::map {
+namespace {
+
+constexpr double kTol = 1e-12;
+
+MapConfig Config() {
+  MapConfig c;
+  c.lines = {{7, 10000.0}, {9, 120.0}};
+  c.min_evidence_std = 0.0;  // the analytic cases use the estimates' σ as given
+  return c;
+}
+
+Evidence At(std::uint32_t vehicle, double t, double x, double mu, double sd, Health h = Health::kOk,
+            std::uint32_t line = 7) {
+  Evidence e;
+  e.vehicle_id = vehicle;
+  e.time_s = t;
+  e.line_id = line;
+  e.position_m = x;
+  e.has_position = true;
+  e.direction = Direction::kIncreasing;
+  e.mu_max = mu;
+  e.mu_max_std = sd;
+  e.health = h;
+  return e;
+}
+
+TEST(MapFusion, SegmentsCoverTheLine) {
+  AdhesionMapFusion m(Config());
+  EXPECT_EQ(m.SegmentCount(7), 200u);
+  EXPECT_EQ(m.SegmentCount(9), 3u);  // 120 m: 50, 50 and a last one of 20 m
+  EXPECT_EQ(m.SegmentCount(8), 0u);
+  const SegmentView last = m.Segment(9, 2, 0.0);
+  EXPECT_DOUBLE_EQ(last.start_m, 100.0);
+  EXPECT_DOUBLE_EQ(last.end_m, 120.0);
+  EXPECT_FALSE(last.has_evidence);
+}
+
+TEST(MapFusion, AgreeingVehiclesAtOneInstantGiveTheInverseVarianceMean) {
+  MapConfig c = Config();
+  c.drift_var_rate_1ps = 0.0;
+  AdhesionMapFusion m(c);
+  // Four vehicles in segment 2 (100..150 m), σ 0.02 each: σ = 0.02/2.
+  for (std::uint32_t v = 1; v <= 4; ++v)
+    ASSERT_EQ(m.Add(At(v, 10.0, 120.0, 0.20, 0.02)), AddResult::kFused);
+  SegmentView s = m.Segment(7, 2, 10.0);
+  ASSERT_TRUE(s.has_evidence);
+  EXPECT_NEAR(s.mu_max, 0.20, kTol);
+  EXPECT_NEAR(s.mu_max_std, 0.01, kTol);
+  EXPECT_EQ(s.vehicle_count, 4u);
+  EXPECT_EQ(s.pass_count, 4u);
+  EXPECT_EQ(s.condition, "wet");
+  // Unequal σ: (z1/R1 + z2/R2) / (1/R1 + 1/R2), 1/P = 1/R1 + 1/R2.
+  AdhesionMapFusion m2(c);
+  m2.Add(At(1, 5.0, 10.0, 0.30, 0.01));
+  m2.Add(At(2, 5.0, 20.0, 0.34, 0.02));
+  const double w1 = 1.0 / 1e-4, w2 = 1.0 / 4e-4;
+  s = m2.Segment(7, 0, 5.0);
+  EXPECT_NEAR(s.mu_max, (0.30 * w1 + 0.34 * w2) / (w1 + w2), kTol);
+  EXPECT_NEAR(s.mu_max_std, std::sqrt(1.0 / (w1 + w2)), kTol);
+}
+
+TEST(MapFusion, SigmaGrowsAsARandomWalkWithEvidenceAge) {
+  const MapConfig c = Config();
+  AdhesionMapFusion m(c);
+  m.Add(At(1, 0.0, 10.0, 0.35, 0.02));
+  const double q = c.drift_var_rate_1ps;
+  EXPECT_NEAR(q, 0.07 * 0.07 / 3600.0, 1e-18);
+  for (double age : {0.0, 600.0, 3600.0, 6.0 * 3600.0}) {
+    const SegmentView s = m.Segment(7, 0, age);
+    EXPECT_NEAR(s.mu_max_std, std::sqrt(0.02 * 0.02 + q * age), kTol) << age;
+    EXPECT_NEAR(s.mu_max, 0.35, kTol);
+  }
+  EXPECT_NEAR(m.Segment(7, 0, 3600.0).mu_max_std, std::hypot(0.02, 0.07), kTol);
+}
+
+TEST(MapFusion, SecondPassLaterIsAKalmanUpdateOfTheAgedState) {
+  const MapConfig c = Config();
+  AdhesionMapFusion m(c);
+  m.Add(At(1, 0.0, 10.0, 0.30, 0.02));
+  m.Add(At(2, 1800.0, 10.0, 0.27, 0.015));
+  const double p = 0.02 * 0.02 + c.drift_var_rate_1ps * 1800.0;
+  const double r = 0.015 * 0.015;
+  const double k = p / (p + r);
+  const SegmentView s = m.Segment(7, 0, 1800.0);
+  EXPECT_NEAR(s.mu_max, 0.30 + k * (0.27 - 0.30), kTol);
+  EXPECT_NEAR(s.mu_max_std, std::sqrt((1.0 - k) * p), kTol);
+  EXPECT_EQ(s.conflict_count, 0u);
+}
+
+TEST(MapFusion, OneVehiclesPassIsOneObservationItsNewestEstimate) {
+  AdhesionMapFusion m(Config());
+  // Twenty estimates of one vehicle within segment 0, σ 0.02 each: not σ/√20.
+  for (int i = 0; i < 20; ++i) {
+    m.Add(At(1, 0.05 * i, 1.0 * i, 0.25 + 0.001 * i, 0.02));
+  }
+  SegmentView s = m.Segment(7, 0, 0.95);
+  EXPECT_NEAR(s.mu_max, 0.25 + 0.019, kTol);
+  EXPECT_NEAR(s.mu_max_std, 0.02, 1e-9);
+  EXPECT_EQ(s.pass_count, 1u);
+  // Moving on commits the pass; the segment keeps the same value.
+  m.Add(At(1, 3.0, 60.0, 0.26, 0.02));
+  EXPECT_EQ(m.counters().passes, 1u);
+  s = m.Segment(7, 0, 0.95);
+  EXPECT_NEAR(s.mu_max, 0.269, kTol);
+  EXPECT_EQ(s.pass_count, 1u);
+  EXPECT_EQ(s.vehicle_count, 1u);
+  // The same vehicle on a later run is a second pass of a known vehicle.
+  m.Add(At(1, 4000.0, 10.0, 0.269, 0.02));
+  m.Advance(4000.0 + m.config().pass_timeout_s + 1.0);
+  s = m.Segment(7, 0, 4000.0);
+  EXPECT_EQ(s.pass_count, 2u);
+  EXPECT_EQ(s.vehicle_count, 1u);
+  EXPECT_EQ(m.counters().passes, 3u);  // segment 0, segment 1 (left), segment 0 (timed out)
+}
+
+TEST(MapFusion, AConflictingVehicleMakesTheSegmentUncertainTheNextOneSettlesIt) {
+  MapConfig c = Config();
+  c.drift_var_rate_1ps = 0.0;
+  AdhesionMapFusion m(c);
+  m.Add(At(1, 0.0, 10.0, 0.35, 0.01));
+  m.Add(At(2, 1.0, 10.0, 0.10, 0.01));  // a leaf patch appeared, or vehicle 2 is wrong
+  const double w = c.conflict_weight;
+  const double nu = 0.10 - 0.35;
+  double mean = 0.35 + w * nu;
+  double var = w * 1e-4 + (1.0 - w) * 1e-4 + w * (1.0 - w) * nu * nu;
+  SegmentView s = m.Segment(7, 0, 1.0);
+  EXPECT_NEAR(s.mu_max, mean, kTol);
+  EXPECT_NEAR(s.mu_max_std, std::sqrt(var), kTol);
+  EXPECT_EQ(s.conflict_count, 1u);
+  // A third vehicle agrees with the second: inside the gate, an ordinary update.
+  m.Add(At(3, 2.0, 10.0, 0.10, 0.01));
+  const double k = var / (var + 1e-4);
+  mean += k * (0.10 - mean);
+  var *= 1.0 - k;
+  s = m.Segment(7, 0, 2.0);
+  EXPECT_NEAR(s.mu_max, mean, kTol);
+  EXPECT_NEAR(s.mu_max_std, std::sqrt(var), kTol);
+  EXPECT_LT(std::abs(s.mu_max - 0.10), 0.005);
+  EXPECT_EQ(s.conflict_count, 1u);
+  EXPECT_EQ(s.vehicle_count, 3u);
+  // A lone outlier against a well-known segment moves it only half way, with a σ that covers
+  // both sides (the mixture's spread).
+  m.Add(At(4, 3.0, 10.0, 0.40, 0.01));
+  s = m.Segment(7, 0, 3.0);
+  EXPECT_GT(s.mu_max_std, 0.1);
+  EXPECT_EQ(s.conflict_count, 2u);
+}
+
+TEST(MapFusion, OnlyHealthyEstimatesWithANarrowSigmaCount) {
+  AdhesionMapFusion m(Config());
+  EXPECT_EQ(m.Add(At(1, 1.0, 10.0, 0.1, 0.01, Health::kInitialising)), AddResult::kNotEvidence);
+  EXPECT_EQ(m.Add(At(1, 2.0, 10.0, 0.1, 0.01, Health::kNotObservable)), AddResult::kNotEvidence);
+  EXPECT_EQ(m.Add(At(1, 3.0, 10.0, 0.1, 0.01, Health::kFailed)), AddResult::kNotEvidence);
+  EXPECT_EQ(m.Add(At(1, 4.0, 10.0, 0.1, 0.01, Health::kDegraded)), AddResult::kNotEvidence);
+  EXPECT_EQ(m.Add(At(1, 5.0, 10.0, 0.1, 0.07, Health::kOk)), AddResult::kNotEvidence);
+  EXPECT_FALSE(m.Segment(7, 0, 5.0).has_evidence);
+  EXPECT_EQ(m.counters().Count(AddResult::kNotEvidence), 5u);
+  EXPECT_EQ(m.counters().Rejected(), 0u);
+  MapConfig c = Config();
+  c.accept_degraded = true;
+  AdhesionMapFusion d(c);
+  EXPECT_EQ(d.Add(At(1, 4.0, 10.0, 0.1, 0.01, Health::kDegraded)), AddResult::kFused);
+}
+
+TEST(MapFusion, ALatchedRepeatOfTheSameEstimateIsNotNewEvidence) {
+  AdhesionMapFusion m(Config());
+  EXPECT_EQ(m.Add(At(1, 1.0, 10.0, 0.2, 0.01)), AddResult::kFused);
+  EXPECT_EQ(m.Add(At(1, 2.0, 70.0, 0.2, 0.01)), AddResult::kRepeated);
+  EXPECT_FALSE(m.Segment(7, 1, 2.0).has_evidence);
+}
+
+TEST(MapFusion, BadInputIsRejectedAndCounted) {
+  AdhesionMapFusion m(Config());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(m.Add(At(1, 1.0, 10.0, nan, 0.01)), AddResult::kBadValue);
+  EXPECT_EQ(m.Add(At(1, 1.0, 10.0, 0.2, -0.01)), AddResult::kBadValue);
+  EXPECT_EQ(m.Add(At(0, 1.0, 10.0, 0.2, 0.01)), AddResult::kBadValue);
+  EXPECT_EQ(m.Add(At(1, nan, 10.0, 0.2, 0.01)), AddResult::kBadValue);
+  Evidence nopos = At(1, 1.0, 10.0, 0.2, 0.01);
+  nopos.has_position = false;
+  EXPECT_EQ(m.Add(nopos), AddResult::kNoPosition);
+  EXPECT_EQ(m.Add(At(1, 1.0, 10.0, 0.2, 0.01, Health::kOk, 8)), AddResult::kUnknownLine);
+  EXPECT_EQ(m.Add(At(1, 1.0, 10001.0, 0.2, 0.01)), AddResult::kOffLine);
+  EXPECT_EQ(m.Add(At(1, 1.0, -1.0, 0.2, 0.01)), AddResult::kOffLine);
+  Evidence vague = At(1, 1.0, 10.0, 0.2, 0.01);
+  vague.position_std_m = 150.0;
+  EXPECT_EQ(m.Add(vague), AddResult::kPositionUncertain);
+  // Clock: time must increase per vehicle.
+  EXPECT_EQ(m.Add(At(1, 10.0, 100.0, 0.2, 0.01)), AddResult::kFused);
+  EXPECT_EQ(m.Add(At(1, 9.0, 100.0, 0.2, 0.01)), AddResult::kClockBackwards);
+  EXPECT_EQ(m.Add(At(1, 10.0, 100.0, 0.2, 0.01)), AddResult::kClockBackwards);
+  // Jump: 5 km in 1 s. A lone one is rejected; a second estimate agreeing with it follows it.
+  EXPECT_EQ(m.Add(At(1, 11.0, 5100.0, 0.21, 0.01)), AddResult::kPositionJump);
+  EXPECT_EQ(m.Add(At(1, 12.0, 120.0, 0.22, 0.01)), AddResult::kFused);  // back on track
+  EXPECT_EQ(m.Add(At(1, 13.0, 7000.0, 0.23, 0.01)), AddResult::kPositionJump);
+  EXPECT_EQ(m.Add(At(1, 14.0, 7020.0, 0.24, 0.01)), AddResult::kFused);  // relocated
+  EXPECT_EQ(m.counters().resyncs, 1u);
+  EXPECT_FALSE(m.Segment(7, 102, 14.0).has_evidence);  // the lone jump left nothing at 5100 m
+  const Counters& c = m.counters();
+  EXPECT_EQ(c.Count(AddResult::kBadValue), 4u);
+  EXPECT_EQ(c.Count(AddResult::kNoPosition), 1u);
+  EXPECT_EQ(c.Count(AddResult::kUnknownLine), 1u);
+  EXPECT_EQ(c.Count(AddResult::kOffLine), 2u);
+  EXPECT_EQ(c.Count(AddResult::kPositionUncertain), 1u);
+  EXPECT_EQ(c.Count(AddResult::kClockBackwards), 2u);
+  EXPECT_EQ(c.Count(AddResult::kPositionJump), 2u);
+  EXPECT_EQ(c.Rejected(), 13u);
+  EXPECT_EQ(c.Count(AddResult::kFused), 3u);
+  // Other vehicles are not affected by vehicle 1's clock.
+  EXPECT_EQ(m.Add(At(2, 5.0, 100.0, 0.2, 0.01)), AddResult::kFused);
+}
+
+TEST(MapFusion, LookAheadFindsTheNearestLowSegmentWithinTheBrakingDistance) {
+  MapConfig c = Config();
+  c.drift_var_rate_1ps = 0.0;
+  AdhesionMapFusion m(c);
+  ASSERT_EQ(m.Add(At(1, 21.1, 2010.0, 0.08, 0.01)), AddResult::kFused);
+  ASSERT_EQ(m.Add(At(3, 21.6, 2060.0, 0.08, 0.01)), AddResult::kFused);
+  m.Add(At(2, 1.0, 1510.0, 0.30, 0.01));  // a dry segment on the way
+  LookAheadQuery q;
+  q.line_id = 7;
+  q.position_m = 1000.0;
+  q.lookahead_m = 1500.0;
+  q.threshold = 0.15;
+  q.time_s = 30.0;
+  LookAheadResult r = m.LookAhead(q);
+  ASSERT_TRUE(r.warning);
+  EXPECT_DOUBLE_EQ(r.distance_m, 1000.0);
+  EXPECT_DOUBLE_EQ(r.segment.start_m, 2000.0);
+  EXPECT_NEAR(r.probability_below, NormalCdf((0.15 - 0.08) / 0.01), 1e-12);
+  EXPECT_NEAR(r.evidence_age_s, 30.0 - (1.0 + 20.1), 1e-9);
+  q.lookahead_m = 900.0;
+  EXPECT_FALSE(m.LookAhead(q).warning);
+  q.direction = Direction::kDecreasing;  // from 3000 m back towards 0: the patch ends at 2100 m
+  q.position_m = 3000.0;
+  q.lookahead_m = 1000.0;
+  r = m.LookAhead(q);
+  ASSERT_TRUE(r.warning);
+  EXPECT_DOUBLE_EQ(r.distance_m, 900.0);
+  EXPECT_DOUBLE_EQ(r.segment.start_m, 2050.0);
+  q.line_id = 8;
+  EXPECT_FALSE(m.LookAhead(q).searched);
+  EXPECT_DOUBLE_EQ(LookAheadDistance(30.0, 0.5, 10.0, 500.0), 300.0 + 900.0);
+  EXPECT_DOUBLE_EQ(LookAheadDistance(5.0, 0.5, 10.0, 500.0), 500.0);
+}
+
+TEST(MapFusion, ChangedSegmentsAreReportedOnce) {
+  AdhesionMapFusion m(Config());
+  m.Add(At(1, 1.0, 10.0, 0.2, 0.01));
+  m.Add(At(1, 2.0, 60.0, 0.21, 0.01));
+  EXPECT_EQ(m.TakeChanged(7), (std::vector<std::size_t>{0, 1}));
+  EXPECT_TRUE(m.TakeChanged(7).empty());
+}
+
+TEST(MapFusion, ConfigurationErrorsNameTheField) {
+  MapConfig c = Config();
+  c.segment_length_m = 0.0;
+  try {
+    AdhesionMapFusion m(c);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("segment_length_m = 0"), std::string::npos) << e.what();
+  }
+  c = Config();
+  c.lines.push_back({7, 5.0});
+  EXPECT_THROW(AdhesionMapFusion{c}, std::invalid_argument);
+  c = Config();
+  c.conflict_weight = 1.0;
+  EXPECT_THROW(AdhesionMapFusion{c}, std::invalid_argument);
+  c = Config();
+  c.lines.clear();
+  EXPECT_THROW(AdhesionMapFusion{c}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace railtwin::map
