@@ -25,3 +25,8 @@ if(TARGET railtwin_map_service_test)
     RAILTWIN_MAP_EXE="$<TARGET_FILE:railtwin-map>")
   add_dependencies(railtwin_map_service_test railtwin-map)
 endif()
+
+# Offline fleet scenario and scale bench (no DDS participant; CDR sizes from the IDL types).
+add_executable(railtwin-map-fleet src/fleet_main.cpp)
+target_link_libraries(railtwin-map-fleet PRIVATE railtwin::map_adapter CLI11::CLI11)
+railtwin_warnings(railtwin-map-fleet)

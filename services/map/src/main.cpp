@@ -97,7 +97,7 @@ int Run(rt::ServiceContext& ctx, const ms::MapServiceConfig& cfg) {
     for (const auto& m : sub.TakeAll()) {
       ++received;
       ++seen_since_full;
-      const rm::AddResult r = fusion.Add(ms::ToEvidence(m));
+      const rm::AddResult r = fusion.Add(ms::ToEvidence(m, cfg.estimate_delay_s));
       const bool rejected = r != rm::AddResult::kFused && r != rm::AddResult::kNotEvidence &&
                             r != rm::AddResult::kRepeated;
       if (rejected) {

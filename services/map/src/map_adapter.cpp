@@ -47,6 +47,8 @@ void MapServiceConfig::Validate() const {
           reaction_time_s, ">= 0 s");
   Require(min_lookahead_m >= 0.0 && std::isfinite(min_lookahead_m), "min_lookahead_m",
           min_lookahead_m, ">= 0 m");
+  Require(estimate_delay_s >= 0.0 && std::isfinite(estimate_delay_s), "estimate_delay_s",
+          estimate_delay_s, ">= 0 s");
 }
 
 MapServiceConfig ParseMapConfig(const YAML::Node& doc) {
@@ -128,6 +130,7 @@ MapServiceConfig ParseMapConfig(const YAML::Node& doc) {
   Read(doc, "braking_decel_mps2", c.braking_decel_mps2);
   Read(doc, "reaction_time_s", c.reaction_time_s);
   Read(doc, "min_lookahead_m", c.min_lookahead_m);
+  Read(doc, "estimate_delay_s", c.estimate_delay_s);
   return c;
 }
 
@@ -167,12 +170,21 @@ msg::RailCondition ToMsgCondition(const std::string& name) {
   return msg::RAIL_UNKNOWN;
 }
 
-map::Evidence ToEvidence(const msg::AdhesionEstimate& e) {
+double EvidencePosition(double position_m, double speed_mps, map::Direction direction,
+                        double delay_s) {
+  const double back = std::isfinite(speed_mps) ? std::abs(speed_mps) * delay_s : 0.0;
+  if (direction == map::Direction::kIncreasing) return position_m - back;
+  if (direction == map::Direction::kDecreasing) return position_m + back;
+  return position_m;
+}
+
+map::Evidence ToEvidence(const msg::AdhesionEstimate& e, double delay_s) {
   map::Evidence v;
   v.vehicle_id = e.vehicle_id();
   v.time_s = e.time_s();
   v.line_id = e.line_id();
-  v.position_m = e.position_m();
+  v.direction = ToMapDirection(e.direction());
+  v.position_m = EvidencePosition(e.position_m(), e.speed_mps(), v.direction, delay_s);
   v.has_position = e.position_source() == msg::POSITION_MEASURED ||
                    e.position_source() == msg::POSITION_DEAD_RECKONED;
   v.position_std_m = e.position_std_m();

@@ -32,6 +32,11 @@ struct MapServiceConfig {
   double braking_decel_mps2 = 0.5;  ///< service braking on poor rail [m/s²], > 0
   double reaction_time_s = 10.0;    ///< driver and brake build-up [s], >= 0
   double min_lookahead_m = 500.0;   ///< [m], >= 0
+  /// The estimator's response time to a new rail [s], >= 0: an estimate reflects the rail about
+  /// this long ago, so it is placed speed·estimate_delay_s behind the published position
+  /// (EvidencePosition). 0.5 s: the fit's takeover "within a second of traction"
+  /// (docs/estimator.md), whose first-order mean delay is about half of that.
+  double estimate_delay_s = 0.5;
   /// Throws std::invalid_argument naming the field and value (also the library's).
   void Validate() const;
 };
@@ -41,7 +46,8 @@ struct MapServiceConfig {
 /// drift_var_rate_1ps, gate, conflict_weight, min_evidence_std, max_evidence_std,
 /// accept_degraded, max_position_std_m, max_speed_mps, jump_tolerance_m, pass_timeout_s,
 /// publish_period_s, full_publish_period_s, warning_threshold, warn_probability,
-/// braking_decel_mps2, reaction_time_s, min_lookahead_m, and the runtime's keys. An unknown key
+/// braking_decel_mps2, reaction_time_s, min_lookahead_m, estimate_delay_s, and the runtime's
+/// keys. An unknown key
 /// throws std::invalid_argument naming it. Not validated here.
 MapServiceConfig ParseMapConfig(const YAML::Node& doc);
 
@@ -51,8 +57,14 @@ msg::TravelDirection ToMsgDirection(map::Direction d);
 /// "dry", "wet", "low", "very_low" to the enum; anything else RAIL_UNKNOWN.
 msg::RailCondition ToMsgCondition(const std::string& name);
 
-/// The vehicle estimate (axle_index 0) as map evidence (position_source NONE: no position).
-map::Evidence ToEvidence(const msg::AdhesionEstimate& e);
+/// Where an estimate's evidence lies: position_m − direction·|speed|·delay_s (unchanged for an
+/// unknown direction).
+double EvidencePosition(double position_m, double speed_mps, map::Direction direction,
+                        double delay_s);
+
+/// The vehicle estimate (axle_index 0) as map evidence (position_source NONE: no position),
+/// placed by EvidencePosition with delay_s.
+map::Evidence ToEvidence(const msg::AdhesionEstimate& e, double delay_s = 0.0);
 
 /// Chunk `chunk` (segments chunk·kMaxMapSegments ..) of a line at time_s.
 msg::AdhesionMap ToMapChunk(const map::AdhesionMapFusion& fusion, std::uint32_t line_id,
