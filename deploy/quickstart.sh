@@ -50,6 +50,10 @@ case $mode in
       "$here/deploy/twin-demo.sh" "$build" "$outdir/twin"
       "$here/deploy/fig11-demo.sh" "$build" "$outdir/fig11"
     fi
+    if [[ -x $build/services/map/railtwin-map-fleet ]]; then
+      # The fleet rail-condition map (docs/map.md): map.png, spacetime.png, summary.txt.
+      "$build/services/map/railtwin-map-fleet" --out "$outdir/map"
+    fi
     echo "railtwin demo: results in $outdir"
     ;;
   test)

@@ -18,6 +18,10 @@ railtwin_test(railtwin_estimator_adapter_test
   SOURCES test/estimator_adapter_test.cpp
   LIBS railtwin::estimator_adapter yaml-cpp)
 
+railtwin_test(railtwin_estimator_track_position_test
+  SOURCES test/track_position_test.cpp
+  LIBS railtwin::estimator_adapter)
+
 railtwin_test(railtwin_estimator_resume_test
   SOURCES test/resume_state_test.cpp
   LIBS railtwin::estimator_adapter yaml-cpp)

@@ -87,6 +87,43 @@ TEST(SampleMapper, OneSamplePerAxleWithPerAxleSequenceNumbers) {
   EXPECT_EQ(out[2].sequence_number(), 2u);
 }
 
+TEST(SampleMapper, StampsAPositionOnRowsThatHaveOne) {
+  SampleMapper m(3, 2);
+  m.SetTrack(4010, msg::TRAVEL_DECREASING);
+  io::RunSample row;
+  row.time_s = 1.0;
+  row.position_m = 1234.5;
+  row.axles = {{10.0, 100.0, io::kMissing, io::kMissing},
+               {10.0, 100.0, io::kMissing, io::kMissing}};
+  std::vector<msg::AxleState> out;
+  m.Map(row, 0.0, out);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_TRUE(out[1].has_position());
+  EXPECT_EQ(out[1].line_id(), 4010u);
+  EXPECT_DOUBLE_EQ(out[1].position_m(), 1234.5);
+  EXPECT_EQ(out[1].direction(), msg::TRAVEL_DECREASING);
+  row.position_m = io::kMissing;
+  m.Map(row, 0.0, out);
+  EXPECT_FALSE(out[0].has_position());
+}
+
+TEST(RunTrack, FromMetadataWithOverridesAndErrors) {
+  io::RunMetadata md;
+  md.Set("line_id", "650");
+  md.Set("direction", "increasing");
+  RunTrack t = ParseRunTrack(md, "", "");
+  EXPECT_EQ(t.line_id, 650u);
+  EXPECT_EQ(t.direction, msg::TRAVEL_INCREASING);
+  t = ParseRunTrack(md, "4010", "decreasing");
+  EXPECT_EQ(t.line_id, 4010u);
+  EXPECT_EQ(t.direction, msg::TRAVEL_DECREASING);
+  EXPECT_EQ(ParseRunTrack({}, "", "").line_id, 0u);
+  for (const char* bad : {"0", "-3", "12a", "99999999999"}) {
+    EXPECT_THROW(ParseRunTrack(md, bad, ""), std::invalid_argument) << bad;
+  }
+  EXPECT_THROW(ParseRunTrack(md, "", "up"), std::invalid_argument);
+}
+
 TEST(SampleMapper, RejectsVehicleZeroAndNoAxles) {
   EXPECT_THROW(SampleMapper(0, 4), std::invalid_argument);
   EXPECT_THROW(SampleMapper(1, 0), std::invalid_argument);
