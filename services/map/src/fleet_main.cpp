@@ -487,8 +487,7 @@ int Bench(int vehicles, double duration_s) {
       "estimates in %.3f s: %.0f estimates/s, %.2f us each (1 s cycle included), %.2e of a "
       "core per vehicle, map state %.1f MB (%.0f B per segment), map out %.1f kB/s (%zu chunks)\n",
       vehicles, lines, static_cast<std::size_t>(lines) * fusion.SegmentCount(1), duration_s, n,
-      wall, n / wall, 1e6 * wall / n, wall / duration_s / vehicles,
-      fusion.MemoryBytes() / 1e6,
+      wall, n / wall, 1e6 * wall / n, wall / duration_s / vehicles, fusion.MemoryBytes() / 1e6,
       static_cast<double>(fusion.MemoryBytes()) /
           (lines * static_cast<double>(fusion.SegmentCount(1))),
       published_bytes / duration_s / 1000.0, published_chunks);
