@@ -53,6 +53,8 @@ case $mode in
     if [[ -x $build/services/map/railtwin-map-fleet ]]; then
       # The fleet rail-condition map (docs/map.md): map.png, spacetime.png, summary.txt.
       "$build/services/map/railtwin-map-fleet" --out "$outdir/map"
+      # The map from ten simulated trains through the estimator: map-runs/map.png, summary.txt.
+      "$here/deploy/map-fleet-demo.sh" "$build" "$outdir/map-runs"
     fi
     echo "railtwin demo: results in $outdir"
     ;;

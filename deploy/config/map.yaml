@@ -14,7 +14,7 @@ max_position_std_m: 100      # estimates with a vaguer position are rejected [m]
 max_speed_mps: 90            # position-jump test: |dx| > max_speed_mps dt + jump_tolerance_m
 jump_tolerance_m: 100        # [m]
 pass_timeout_s: 120          # a pass without estimates this long is committed [s]
-estimate_delay_s: 0.5        # estimator response: evidence placed speed * this behind [s]
+estimate_delay_s: 0.0        # estimator response: evidence placed speed * this behind [s]
 publish_period_s: 1.0        # changed map chunks and warnings, wall time [s]
 full_publish_period_s: 30    # every chunk at least this often (sigma ages) [s]
 warning_threshold: 0.15      # LowAdhesionAhead: mu_max below this is low [-]

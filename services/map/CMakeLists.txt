@@ -28,5 +28,6 @@ endif()
 
 # Offline fleet scenario and scale bench (no DDS participant; CDR sizes from the IDL types).
 add_executable(railtwin-map-fleet src/fleet_main.cpp)
-target_link_libraries(railtwin-map-fleet PRIVATE railtwin::map_adapter CLI11::CLI11)
+target_link_libraries(railtwin-map-fleet PRIVATE railtwin::map_adapter railtwin::estimator_adapter
+  railtwin::estimate railtwin::io CLI11::CLI11)
 railtwin_warnings(railtwin-map-fleet)

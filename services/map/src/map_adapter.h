@@ -32,11 +32,12 @@ struct MapServiceConfig {
   double braking_decel_mps2 = 0.5;  ///< service braking on poor rail [m/s²], > 0
   double reaction_time_s = 10.0;    ///< driver and brake build-up [s], >= 0
   double min_lookahead_m = 500.0;   ///< [m], >= 0
-  /// The estimator's response time to a new rail [s], >= 0: an estimate reflects the rail about
-  /// this long ago, so it is placed speed·estimate_delay_s behind the published position
-  /// (EvidencePosition). 0.5 s: the fit's takeover "within a second of traction"
-  /// (docs/estimator.md), whose first-order mean delay is about half of that.
-  double estimate_delay_s = 0.5;
+  /// The estimator's response time to a new rail [s], >= 0: an estimate is placed
+  /// speed·estimate_delay_s behind its published position (EvidencePosition). Default 0: on the
+  /// simulated fleet (docs/map.md) railtwin-estimator's change detection follows a change to
+  /// lower adhesion within a few metres, and a 0.5 s shift moved its step into the segment
+  /// before the change (rms error 0.077 against 0.055 without).
+  double estimate_delay_s = 0.0;
   /// Throws std::invalid_argument naming the field and value (also the library's).
   void Validate() const;
 };
