@@ -120,7 +120,8 @@ TEST(EstimatorService, EstimatesPerAxleAndVehicleLatchedAndNaNRejected) {
   const std::string config = dir.File("estimator.yaml");
   {
     std::ofstream o(config);
-    o << "cg_height_m: 0\ntraction_height_m: 0\n";
+    o << "cg_height_m: 0\ntraction_height_m: 0\n"
+      << "start_line_id: 4010\nstart_position_m: 100\nstart_direction: increasing\n";
   }
   rt::ChildProcess proc(
       {RAILTWIN_ESTIMATOR_EXE, "--domain", std::to_string(domain), "--config", config,
@@ -180,6 +181,14 @@ TEST(EstimatorService, EstimatesPerAxleAndVehicleLatchedAndNaNRejected) {
     EXPECT_LT(e.mu_max_std(), 0.05);
     EXPECT_GT(e.creep_opt(), 0.0);
     EXPECT_GT(e.mu_used(), 0.5 * v.mu_max);
+    // No position in the axle states: dead reckoning from the stated start at 100 m, at the
+    // constant 15 m/s from t = 0 (within 2 % of the distance: the estimated speed).
+    EXPECT_EQ(e.position_source(), msg::POSITION_DEAD_RECKONED);
+    EXPECT_EQ(e.line_id(), 4010u);
+    EXPECT_EQ(e.direction(), msg::TRAVEL_INCREASING);
+    EXPECT_NEAR(e.position_m(), 100.0 + kSpeed_mps * e.time_s(), 0.02 * kSpeed_mps * e.time_s());
+    EXPECT_NEAR(e.speed_mps(), kSpeed_mps, 0.3);
+    EXPECT_GT(e.position_std_m(), 0.0);
     EXPECT_LE(e.mu_used(), 1.1 * v.mu_max);
     for (int a = 1; a <= static_cast<int>(kAxles); ++a) {
       const auto& ea = latest.at({v.id, a});

@@ -80,7 +80,8 @@ MapServiceConfig ParseMapConfig(const YAML::Node& doc) {
                                                "warn_probability",
                                                "braking_decel_mps2",
                                                "reaction_time_s",
-                                               "min_lookahead_m"};
+                                               "min_lookahead_m",
+                                               "estimate_delay_s"};
   for (const auto& kv : doc) {
     const std::string key = kv.first.as<std::string>();
     if (kKnown.count(key) == 0) throw std::invalid_argument(key + ": unknown configuration key");

@@ -20,6 +20,23 @@ TEST(MapAdapter, ParsesLinesAndKeys) {
   c.Validate();
 }
 
+TEST(MapAdapter, TheShippedConfigurationsParseAndValidate) {
+  for (const char* f : {"/deploy/config/map.yaml", "/deploy/hosts/control/map/site.yaml"}) {
+    const auto c = ParseMapConfig(YAML::LoadFile(std::string(RAILTWIN_SOURCE_DIR) + f));
+    EXPECT_NO_THROW(c.Validate()) << f;
+    ASSERT_EQ(c.map.lines.size(), 1u) << f;
+    EXPECT_EQ(c.map.lines[0].line_id, 4010u);
+  }
+  // The file states the defaults.
+  const auto c = ParseMapConfig(YAML::LoadFile(std::string(RAILTWIN_SOURCE_DIR) +
+                                               "/deploy/config/map.yaml"));
+  const MapServiceConfig d;
+  EXPECT_NEAR(c.map.drift_var_rate_1ps, d.map.drift_var_rate_1ps, 1e-9);
+  EXPECT_DOUBLE_EQ(c.estimate_delay_s, d.estimate_delay_s);
+  EXPECT_DOUBLE_EQ(c.warning_threshold, d.warning_threshold);
+  EXPECT_DOUBLE_EQ(c.map.pass_timeout_s, d.map.pass_timeout_s);
+}
+
 TEST(MapAdapter, BadConfigurationNamesTheKey) {
   auto what = [](const char* yaml) {
     try {
