@@ -12,6 +12,7 @@
 #include <array>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <map>
 #include <set>
 #include <string>
@@ -31,6 +32,7 @@ namespace rm = railtwin::map;
 namespace {
 
 struct Cli {
+  std::string final_csv;
   double segment_length_m = 0.0;
   double publish_period_s = 0.0;
   double warning_threshold = 0.0;
@@ -42,7 +44,33 @@ struct VehicleInfo {
   std::uint64_t sequence = 0;
 };
 
-int Run(rt::ServiceContext& ctx, const ms::MapServiceConfig& cfg) {
+// The map at exit as CSV (line_id,start_m,end_m,mu_max,mu_max_std,vehicles,passes,conflicts;
+// empty mu_max without evidence), for scripts that judge a run.
+void WriteFinalCsv(const rm::AdhesionMapFusion& fusion, const ms::MapServiceConfig& cfg,
+                   const std::string& path) {
+  std::ofstream o(path);
+  if (!o) {
+    rt::LogWarn("cannot write " + path);
+    return;
+  }
+  o << "line_id,start_m,end_m,mu_max,mu_max_std,vehicles,passes,conflicts\n";
+  char buf[160];
+  for (const auto& l : cfg.map.lines) {
+    for (std::size_t i = 0; i < fusion.SegmentCount(l.line_id); ++i) {
+      const rm::SegmentView s = fusion.Segment(l.line_id, i, fusion.time_s());
+      if (s.has_evidence) {
+        std::snprintf(buf, sizeof(buf), "%u,%g,%g,%.6f,%.6f,%u,%u,%u\n", l.line_id, s.start_m,
+                      s.end_m, s.mu_max, s.mu_max_std, s.vehicle_count, s.pass_count,
+                      s.conflict_count);
+      } else {
+        std::snprintf(buf, sizeof(buf), "%u,%g,%g,,,0,0,0\n", l.line_id, s.start_m, s.end_m);
+      }
+      o << buf;
+    }
+  }
+}
+
+int Run(rt::ServiceContext& ctx, const ms::MapServiceConfig& cfg, const std::string& final_csv) {
   rm::AdhesionMapFusion fusion(cfg.map);
   rt::Subscriber<msg::AdhesionEstimate>::Options so;
   if (ctx.vehicle_id() != 0) so.vehicle_id = ctx.vehicle_id();
@@ -143,6 +171,7 @@ int Run(rt::ServiceContext& ctx, const ms::MapServiceConfig& cfg) {
               std::to_string(c.passes) + ", conflicts " + std::to_string(c.conflicts) +
               ", vehicles " + std::to_string(vehicles.size()) + ", map state " +
               std::to_string(fusion.MemoryBytes()) + " bytes");
+  if (!final_csv.empty()) WriteFinalCsv(fusion, cfg, final_csv);
   return rt::kExitOk;
 }
 
@@ -163,6 +192,7 @@ int main(int argc, char** argv) {
                    "publication period, wall time [s] (YAML publish_period_s)");
     app.add_option("--warning-threshold", cli.warning_threshold,
                    "mu_max below this is low adhesion (YAML warning_threshold)");
+    app.add_option("--final-csv", cli.final_csv, "write the map at exit to this CSV");
   };
   spec.run = [&](rt::ServiceContext& ctx) -> int {
     ms::MapServiceConfig c = ms::ParseMapConfig(ctx.config());
@@ -170,7 +200,7 @@ int main(int argc, char** argv) {
     if (ctx.cli_given("--publish-period")) c.publish_period_s = cli.publish_period_s;
     if (ctx.cli_given("--warning-threshold")) c.warning_threshold = cli.warning_threshold;
     c.Validate();
-    return Run(ctx, c);
+    return Run(ctx, c, cli.final_csv);
   };
   return rt::RunService(argc, argv, spec);
 }
