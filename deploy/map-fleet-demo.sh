@@ -14,7 +14,9 @@ for k in 1 2 3 4 5 6 7 8 9 10; do
   mass=$((300000 + 40000 * (k % 5)))
   sed -e "s/seed: 1}/seed: $k}/" -e "s/trailing_mass_kg: 400000.0/trailing_mass_kg: $mass.0/" \
     "$here/deploy/scenarios/map-fleet-re460.yaml" > "$out/train$k.yaml"
-  "$build/services/sim/railtwin-sim" -q -o "$out/train$k" "$out/train$k.yaml" > /dev/null
+  mkdir -p "$out/train$k"
+  "$build/services/sim/railtwin-sim" -q -o "$out/train$k" "$out/train$k.yaml" \
+    > "$out/train$k/sim.log" 2>&1 || { echo "map fleet: railtwin-sim failed, see $out/train$k/sim.log" >&2; exit 1; }
   runs+=("$out/train$k/run.csv")
 done
 "$build/services/map/railtwin-map-fleet" --runs "${runs[@]}" --headway 180 --out "$out" \
@@ -54,6 +56,7 @@ launch_file=$out/map-fleet.yaml
   echo "    start_after: [train10]"
   echo "    exit_ends_run: true"
 } > "$launch_file"
+rm -rf "$out/logs"
 start=$(date +%s.%N)
 "$build/services/launch/railtwin-launch" "$launch_file" --timeout 180 --log-dir "$out/logs" \
   > "$out/launch.log" 2>&1 || { echo "map fleet: the launch failed, see $out/launch.log" >&2; exit 1; }
@@ -65,5 +68,5 @@ awk -F, 'NR == FNR { if (FNR > 2) truth[$1] = $3; next }
          END { printf "over DDS under railtwin-launch: %d of %d segments known, error rms %.4f, max %.4f\n",
                  k, n, k ? sqrt(s / k) : 0, m }' "$out/map-after-10.csv" "$out/dds-map.csv" \
   | tee -a "$out/summary.txt"
-grep -h "estimates [0-9]*:" "$out/logs/map.log" | sed 's/.*\[map\] /map service: /' | tee -a "$out/summary.txt"
+grep -h "estimates [0-9]*:" "$out/logs/map.log" | tail -1 | sed 's/.*\[map\] /map service: /' | tee -a "$out/summary.txt"
 awk -v s="$start" -v e="$end" 'BEGIN { printf "launch wall time %.1f s\n", e - s }' | tee -a "$out/summary.txt"

@@ -9,6 +9,7 @@ gate: 3.0                    # normalised innovation beyond which a pass conflic
 conflict_weight: 0.5         # weight of a conflicting pass ("the rail changed") [-]
 min_evidence_std: 0.01       # floor of an estimate's sigma [-]
 max_evidence_std: 0.06       # estimates with a wider sigma hold no evidence [-]
+shared_error_std: 0.03       # error every vehicle makes alike, not averaged out [-]
 accept_degraded: false       # ESTIMATOR_DEGRADED counts as evidence
 max_position_std_m: 100      # estimates with a vaguer position are rejected [m]
 max_speed_mps: 90            # position-jump test: |dx| > max_speed_mps dt + jump_tolerance_m

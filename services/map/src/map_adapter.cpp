@@ -69,6 +69,7 @@ MapServiceConfig ParseMapConfig(const YAML::Node& doc) {
                                                "conflict_weight",
                                                "min_evidence_std",
                                                "max_evidence_std",
+                                               "shared_error_std",
                                                "accept_degraded",
                                                "max_position_std_m",
                                                "max_speed_mps",
@@ -93,6 +94,7 @@ MapServiceConfig ParseMapConfig(const YAML::Node& doc) {
   Read(doc, "conflict_weight", m.conflict_weight);
   Read(doc, "min_evidence_std", m.min_evidence_std);
   Read(doc, "max_evidence_std", m.max_evidence_std);
+  Read(doc, "shared_error_std", m.shared_error_std);
   Read(doc, "accept_degraded", m.accept_degraded);
   Read(doc, "max_position_std_m", m.max_position_std_m);
   Read(doc, "max_speed_mps", m.max_speed_mps);

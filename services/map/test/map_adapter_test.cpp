@@ -28,8 +28,8 @@ TEST(MapAdapter, TheShippedConfigurationsParseAndValidate) {
     EXPECT_EQ(c.map.lines[0].line_id, 4010u);
   }
   // The file states the defaults.
-  const auto c = ParseMapConfig(YAML::LoadFile(std::string(RAILTWIN_SOURCE_DIR) +
-                                               "/deploy/config/map.yaml"));
+  const auto c =
+      ParseMapConfig(YAML::LoadFile(std::string(RAILTWIN_SOURCE_DIR) + "/deploy/config/map.yaml"));
   const MapServiceConfig d;
   EXPECT_NEAR(c.map.drift_var_rate_1ps, d.map.drift_var_rate_1ps, 1e-9);
   EXPECT_DOUBLE_EQ(c.estimate_delay_s, d.estimate_delay_s);

@@ -64,7 +64,9 @@ TEST(MapService, FleetMapWarningsAndBadInput) {
   {
     std::ofstream o(config);
     o << "lines:\n  - {line_id: " << kLine << ", length_m: " << kLength_m << "}\n"
-      << "publish_period_s: 0.005\nfull_publish_period_s: 0.5\n";
+      << "publish_period_s: 0.005\nfull_publish_period_s: 0.5\n"
+      // The synthetic vehicles' errors are independent (seeded noise): no shared error.
+      << "shared_error_std: 0\n";
   }
   rt::ChildProcess proc({RAILTWIN_MAP_EXE, "--domain", std::to_string(domain), "--transport", "udp",
                          "--config", config, "--heartbeat-period", "0.2"},

@@ -82,6 +82,8 @@ void MapConfig::Validate() const {
           "in (0, 1)");
   Require(min_evidence_std >= 0.0 && std::isfinite(min_evidence_std), "min_evidence_std",
           min_evidence_std, ">= 0");
+  Require(shared_error_std >= 0.0 && std::isfinite(shared_error_std), "shared_error_std",
+          shared_error_std, ">= 0");
   Require(max_evidence_std > 0.0 && std::isfinite(max_evidence_std), "max_evidence_std",
           max_evidence_std, "> 0");
   Require(max_position_std_m > 0.0, "max_position_std_m", max_position_std_m, "> 0 m");
@@ -317,7 +319,7 @@ SegmentView AdhesionMapFusion::Segment(std::uint32_t line_id, std::size_t index,
   var = Aged(var, config_.drift_var_rate_1ps, t, time_s);
   out.has_evidence = true;
   out.mu_max = mean;
-  out.mu_max_std = std::sqrt(var);
+  out.mu_max_std = std::sqrt(var + config_.shared_error_std * config_.shared_error_std);
   out.condition = ClassOf(mean);
   out.last_evidence_time_s = s.last_evidence_s;
   out.vehicle_count = vehicles;

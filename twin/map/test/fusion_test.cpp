@@ -17,6 +17,7 @@ MapConfig Config() {
   MapConfig c;
   c.lines = {{7, 10000.0}, {9, 120.0}};
   c.min_evidence_std = 0.0;  // the analytic cases use the estimates' σ as given
+  c.shared_error_std = 0.0;  // ... and independent vehicles
   return c;
 }
 
@@ -68,6 +69,20 @@ TEST(MapFusion, AgreeingVehiclesAtOneInstantGiveTheInverseVarianceMean) {
   s = m2.Segment(7, 0, 5.0);
   EXPECT_NEAR(s.mu_max, (0.30 * w1 + 0.34 * w2) / (w1 + w2), kTol);
   EXPECT_NEAR(s.mu_max_std, std::sqrt(1.0 / (w1 + w2)), kTol);
+}
+
+TEST(MapFusion, ASharedErrorIsNotAveragedOutByMoreVehicles) {
+  MapConfig c = Config();
+  c.drift_var_rate_1ps = 0.0;
+  c.shared_error_std = 0.03;
+  AdhesionMapFusion m(c);
+  for (std::uint32_t v = 1; v <= 9; ++v) m.Add(At(v, 1.0, 10.0, 0.2, 0.03));
+  // Mean of nine passes with σ 0.03 each and a common error of 0.03: σ² = 0.03²/9 + 0.03².
+  EXPECT_NEAR(m.Segment(7, 0, 1.0).mu_max_std, std::sqrt(0.0009 / 9.0 + 0.0009), kTol);
+  // It does not enter the conflict test: a tenth pass 0.03·3.2 off is a conflict of P = 0.0001
+  // and R = 0.0009 (gate 3: |ν| > 0.0949), whatever the shared error.
+  m.Add(At(10, 1.0, 10.0, 0.2 + 0.096, 0.03));
+  EXPECT_EQ(m.Segment(7, 0, 1.0).conflict_count, 1u);
 }
 
 TEST(MapFusion, SigmaGrowsAsARandomWalkWithEvidenceAge) {

@@ -59,6 +59,15 @@ struct MapConfig {
   /// smaller than its bias (docs/estimator.md, accuracy tables: errors up to about 0.01 with
   /// health ok), and n passes must not shrink the map below what their errors support.
   double min_evidence_std = 0.01;
+  /// Standard deviation of the estimators' shared error [-], >= 0: the part of an estimate's
+  /// error that every vehicle makes alike on the same rail (same algorithm, same operating
+  /// situation: the response at a change of rail, the slow recovery to dry rail), which n
+  /// agreeing vehicles do not average out. Added in variance to the reported σ
+  /// (σ² = P + s², the variance of a mean of passes with a common error), not to P, so it does
+  /// not enter the conflict test (a difference between vehicles cancels it). Default 0.03: on
+  /// ten simulated Re 460 runs through the estimator (docs/map.md) the map's segments inside
+  /// and after a wet stretch were off by 0.02–0.05 with every train alike.
+  double shared_error_std = 0.03;
   /// Estimates with a larger σ hold no evidence of the rail and are ignored [-], > 0.
   double max_evidence_std = 0.06;
   /// Health values that hold evidence: kOk always; kDegraded only with this flag.
@@ -126,7 +135,7 @@ struct SegmentView {
   double end_m = 0.0;
   bool has_evidence = false;
   double mu_max = 0.0;      ///< [-], 0 without evidence
-  double mu_max_std = 0.0;  ///< [-], aged to the query time
+  double mu_max_std = 0.0;  ///< [-], aged to the query time, shared error included
   std::string condition = "unknown";
   double last_evidence_time_s = 0.0;
   std::uint32_t vehicle_count = 0;  ///< distinct vehicles fused
