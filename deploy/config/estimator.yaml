@@ -38,3 +38,8 @@ resume: true                # false: every vehicle starts at the prior (--no-res
 state_save_period_s: 0.2    # wall time between state-file writes [s]
 resume_wait_s: 1.5          # without a usable state file: wait for latched estimates [s]
 resume_max_age_s: 300       # older saved estimates are ignored [s]
+# Position of the estimates (docs/map.md "Position"): where the axle states carry no position,
+# dead reckoning from a stated start; start_line_id 0 (the default): none, POSITION_NONE.
+# start_line_id: 4010
+# start_position_m: 0
+# start_direction: increasing   # or decreasing

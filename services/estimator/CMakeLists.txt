@@ -20,7 +20,7 @@ railtwin_test(railtwin_estimator_adapter_test
 
 railtwin_test(railtwin_estimator_track_position_test
   SOURCES test/track_position_test.cpp
-  LIBS railtwin::estimator_adapter)
+  LIBS railtwin::estimator_adapter yaml-cpp)
 
 railtwin_test(railtwin_estimator_resume_test
   SOURCES test/resume_state_test.cpp

@@ -3,6 +3,9 @@
 #include "track_position.h"
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include "estimator_adapter.h"
 
 #include <cmath>
 
@@ -49,6 +52,19 @@ TEST(TrackPosition, AMeasuredPositionWinsAndIsCarriedForward) {
   p = t.At(6.0, 30.0, 0.1);
   EXPECT_DOUBLE_EQ(p.position_m, 2530.0);
   EXPECT_NEAR(p.position_std_m, 0.1, 1e-12);
+}
+
+TEST(TrackPosition, StartFromTheConfiguration) {
+  const EstimatorServiceConfig c =
+      ParseEstimatorConfig(YAML::LoadFile(RAILTWIN_SOURCE_DIR "/deploy/config/estimator-map.yaml"));
+  c.Validate();
+  EXPECT_EQ(c.track_start.line_id, 4010u);
+  EXPECT_EQ(c.track_start.direction, msg::TRAVEL_INCREASING);
+  EXPECT_EQ(
+      ParseEstimatorConfig(YAML::LoadFile(RAILTWIN_SOURCE_DIR "/deploy/config/estimator.yaml"))
+          .track_start.line_id,
+      0u);
+  EXPECT_THROW(ParseEstimatorConfig(YAML::Load("start_direction: up\n")), std::invalid_argument);
 }
 
 TEST(TrackPosition, StartIsValidated) {
