@@ -63,6 +63,10 @@ static const char* const kEstimatorHealth[] = {"ESTIMATOR_INITIALISING", "ESTIMA
 static const char* const kServiceState[] = {"SERVICE_STARTING", "SERVICE_RUNNING",
                                             "SERVICE_DEGRADED", "SERVICE_STOPPING",
                                             "SERVICE_FAILED"};
+static const char* const kTravelDirection[] = {"TRAVEL_UNKNOWN", "TRAVEL_INCREASING",
+                                               "TRAVEL_DECREASING"};
+static const char* const kPositionSource[] = {"POSITION_NONE", "POSITION_MEASURED",
+                                              "POSITION_DEAD_RECKONED"};
 #define COUNT_OF(a) (sizeof(a) / sizeof((a)[0]))
 
 static void PrintEstimate(const railtwin_msg_AdhesionEstimate* e) {
@@ -95,6 +99,13 @@ static void PrintEstimate(const railtwin_msg_AdhesionEstimate* e) {
   PrintEnum("health", kEstimatorHealth, COUNT_OF(kEstimatorHealth), (int)e->health, 0);
   PrintUint("samples_used", e->samples_used, 0);
   PrintDouble("residual_rms", e->residual_rms, 0);
+  PrintUint("line_id", e->line_id, 0);
+  PrintDouble("position_m", e->position_m, 0);
+  PrintEnum("direction", kTravelDirection, COUNT_OF(kTravelDirection), (int)e->direction, 0);
+  PrintEnum("position_source", kPositionSource, COUNT_OF(kPositionSource), (int)e->position_source,
+            0);
+  PrintDouble("position_std_m", e->position_std_m, 0);
+  PrintDouble("speed_mps", e->speed_mps, 0);
   printf("}\n");
 }
 
@@ -153,7 +164,10 @@ static void PrintVehicleState(const railtwin_msg_VehicleState* v) {
   for (uint32_t i = 0; i < v->steering_angle_rad._length; ++i) {
     printf("%s%.16e", i == 0 ? "" : ",", v->steering_angle_rad._buffer[i]);
   }
-  printf("]}\n");
+  printf("]");
+  PrintUint("line_id", v->line_id, 0);
+  PrintEnum("direction", kTravelDirection, COUNT_OF(kTravelDirection), (int)v->direction, 0);
+  printf("}\n");
 }
 
 struct TopicKind {
