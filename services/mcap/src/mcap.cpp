@@ -290,7 +290,12 @@ void Writer::WriteChunk() {
   Put(chunk_);
   ix.chunk_length = offset_ - ix.chunk_start_offset;
   const std::uint64_t index_start = offset_;
-  for (const auto& [channel, entries] : chunk_index_) {
+  for (auto& [channel, entries] : chunk_index_) {
+    // Sorted by log time (stable: file order among equal times): log times need not increase
+    // in file order (a recording stamped with sample time, whose topics interleave), and an
+    // indexed reader reads each chunk's messages in the order of its index.
+    std::stable_sort(entries.begin(), entries.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
     ix.message_index_offsets[channel] = offset_;
     scratch_.clear();
     Out m(scratch_);

@@ -289,6 +289,66 @@ TEST_F(Mcap, ChunkedFileIndexesPointAtTheirRecords) {
   EXPECT_EQ(groups, (std::vector<int>{0x03, 0x04, 0x0B, 0x08}));
 }
 
+// Log times that go back in file order (a recording stamped with sample time whose topics
+// interleave) and a channel added while a chunk is open (written on its first message): the
+// message index lists each chunk's messages sorted by log time, every entry points at its
+// record, the chunk and summary time ranges are the minimum and maximum, and the file reads back
+// in file order with every CRC right.
+TEST_F(Mcap, OutOfOrderLogTimesAreIndexedSortedAndLateChannelsPrecedeTheirMessages) {
+  const std::string path = Path("o.mcap");
+  const std::vector<std::uint64_t> times{50, 10, 40, 10, 30, 20};
+  {
+    mcap::Writer w(path, {});
+    const auto schema = w.AddSchema("S", "omgidl", "struct S {};");
+    const auto a = w.AddChannel(schema, "a", "cdr");
+    for (std::size_t k = 0; k < 3; ++k) w.Write(a, k, times[k], 0, Bytes{std::uint8_t(k)});
+    const auto b = w.AddChannel(schema, "b", "cdr");  // the chunk holding a's messages is open
+    for (std::size_t k = 3; k < times.size(); ++k) {
+      w.Write(k % 2 ? b : a, k, times[k], 0, Bytes{std::uint8_t(k)});
+    }
+    w.Close();
+  }
+  const Bytes f = Load(path);
+  mcap::Reader r(path);
+  const auto msgs = ReadAll(r);
+  ASSERT_EQ(msgs.size(), times.size());
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    EXPECT_EQ(msgs[k].log_time_ns, times[k]);
+    EXPECT_EQ(msgs[k].data, Bytes{std::uint8_t(k)});
+  }
+  ASSERT_TRUE(r.statistics().has_value());
+  EXPECT_EQ(r.statistics()->message_start_time_ns, 10u);
+  EXPECT_EQ(r.statistics()->message_end_time_ns, 50u);
+  ASSERT_EQ(r.chunk_indexes().size(), 1u);
+  const auto& ix = r.chunk_indexes().front();
+  EXPECT_EQ(ix.message_start_time_ns, 10u);
+  EXPECT_EQ(ix.message_end_time_ns, 50u);
+  const std::size_t records = ix.chunk_start_offset + 9 + 8 + 8 + 8 + 4 + 4 + 8;
+  std::size_t indexed = 0;
+  for (const auto& [channel, off] : ix.message_index_offsets) {
+    const std::size_t n = GetLe(f, off + 11, 4) / 16;
+    std::uint64_t previous = 0;
+    for (std::size_t e = 0; e < n; ++e) {
+      const std::uint64_t t = GetLe(f, off + 15 + 16 * e, 8);
+      const std::uint64_t at = records + GetLe(f, off + 23 + 16 * e, 8);
+      EXPECT_GE(t, previous) << "channel " << channel;
+      previous = t;
+      ASSERT_EQ(f.at(at), 0x05);
+      EXPECT_EQ(GetLe(f, at + 9, 2), channel);
+      EXPECT_EQ(GetLe(f, at + 15, 8), t);
+      ++indexed;
+    }
+  }
+  EXPECT_EQ(indexed, times.size());
+  // Channel b's record lies before the chunk in the data section.
+  EXPECT_EQ(r.channels().size(), 2u);
+  std::size_t channel_records = 0;
+  for (std::size_t p = 8; p < ix.chunk_start_offset; p += 9 + GetLe(f, p + 1, 8)) {
+    channel_records += f.at(p) == 0x04;
+  }
+  EXPECT_EQ(channel_records, 2u);
+}
+
 // A writer that never closes (killed): every cut of the file reads without error, and what it
 // gives is a prefix of what was written; the flushed file gives every flushed chunk.
 TEST_F(Mcap, UnclosedAndCutFilesReadUpToTheLastCompleteRecord) {

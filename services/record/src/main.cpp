@@ -54,6 +54,7 @@ struct Cli {
   double flush_period_s = 0.5;
   double progress_period_s = 0.0;
   std::size_t mcap_chunk_bytes = 1u << 20;
+  std::string log_time = "sample";
   bool overwrite = false;
 };
 
@@ -104,6 +105,7 @@ class Recorder {
       mo.adhesion_estimate = estimates;
       mo.vehicle_id = vehicle_;
       mo.chunk_size_bytes = cli.mcap_chunk_bytes;
+      mo.log_time = rc::ParseLogTimeSource(cli.log_time);
       mcap_.emplace(out_, mo);
       run_path_ = est_path_ = out_;
       return;
@@ -214,7 +216,7 @@ class Recorder {
     ctx_.counters().received.store(received_);
   }
 
-  // MCAP: samples as received, each take stamped with its receive time.
+  // MCAP: samples as received, each take stamped with its sample time and receive time.
   void DrainMcap() {
     const std::uint64_t now_ns = WallClockNs();
     if (axle_sub_) {
@@ -440,6 +442,12 @@ int main(int argc, char** argv) {
     app.add_option("--mcap-chunk-bytes", cli.mcap_chunk_bytes,
                    "MCAP: close a chunk at this size [bytes] (default 1 MiB)")
         ->check(CLI::Range(std::size_t{4096}, std::size_t{1} << 30));
+    app.add_option("--log-time", cli.log_time,
+                   "MCAP: the messages' log_time (the viewers' time axis): sample = the sample's "
+                   "time_s in ns (simulated or replayed time; publish_time = wall clock at "
+                   "receipt), receive = wall clock at receipt (publish_time = time_s)")
+        ->check(CLI::IsMember({"sample", "receive"}))
+        ->capture_default_str();
     app.add_option("--progress-period", cli.progress_period_s,
                    "progress line period [s], 0 = none");
   };

@@ -32,31 +32,36 @@ mcap::Writer::Options WriterOptions(const McapSink::Options& o) {
 }
 }  // namespace
 
-McapSink::McapSink(const std::string& path, Options options)
-    : options_(options), writer_(path, WriterOptions(options)), restarts_(options.restarts) {
-  const std::map<std::string, std::string> meta{
-      {"vehicle_id", std::to_string(options_.vehicle_id)}};
-  auto schema = [&](std::string_view name) {
-    return writer_.AddSchema(std::string(name), std::string(mcap::kSchemaEncoding),
-                             std::string(mcap::RailtwinIdl()));
-  };
-  const std::string cdr(mcap::kMessageEncoding);
-  if (options_.axle_state) {
-    axle_channel_ = writer_.AddChannel(schema(mcap::SchemaName<msg::AxleState>()),
-                                       "railtwin/axle_state", cdr, meta);
-    batch_channel_ = writer_.AddChannel(schema(mcap::SchemaName<msg::AxleStateBatch>()),
-                                        "railtwin/axle_state_batch", cdr, meta);
-  }
-  if (options_.adhesion_estimate) {
-    estimate_channel_ = writer_.AddChannel(schema(mcap::SchemaName<msg::AdhesionEstimate>()),
-                                           "railtwin/adhesion_estimate", cdr, meta);
-  }
-  writer_.FlushChunk();  // header, schemas and channels are on disk before any sample
+LogTimeSource ParseLogTimeSource(const std::string& text) {
+  if (text == "sample") return LogTimeSource::kSampleTime;
+  if (text == "receive") return LogTimeSource::kReceiveTime;
+  throw std::invalid_argument("log time '" + text + "': expected sample or receive");
 }
 
-std::uint64_t McapSink::LogTime(std::uint64_t t) {
-  last_log_ns_ = std::max(last_log_ns_, t);
-  return last_log_ns_;
+McapSink::McapSink(const std::string& path, Options options)
+    : options_(options), writer_(path, WriterOptions(options)), restarts_(options.restarts) {
+  writer_.FlushChunk();  // magic and header are on disk before any sample
+}
+
+std::uint64_t McapSink::ReceiveTime(std::uint64_t t) {
+  last_receive_ns_ = std::max(last_receive_ns_, t);
+  return last_receive_ns_;
+}
+
+void McapSink::Put(std::uint16_t& channel, std::string_view topic, std::string_view schema,
+                   std::uint32_t sequence, std::uint64_t sample_ns, std::uint64_t receive_ns) {
+  if (channel == 0) {
+    // Schema and Channel go into the data section before the open chunk is written, so they
+    // precede every message of the channel in file order, as the spec requires.
+    const std::uint16_t schema_id = writer_.AddSchema(
+        std::string(schema), std::string(mcap::kSchemaEncoding), std::string(mcap::RailtwinIdl()));
+    channel = writer_.AddChannel(schema_id, std::string(topic), std::string(mcap::kMessageEncoding),
+                                 {{"vehicle_id", std::to_string(options_.vehicle_id)}});
+  }
+  last_sample_ns_ = std::max(last_sample_ns_, sample_ns);
+  const bool sample_log = options_.log_time == LogTimeSource::kSampleTime;
+  writer_.Write(channel, sequence, sample_log ? sample_ns : receive_ns,
+                sample_log ? receive_ns : sample_ns, buf_);
 }
 
 void McapSink::CheckSequence(const msg::AxleState& s, const SourceRestarts::Observation& o) {
@@ -66,9 +71,10 @@ void McapSink::CheckSequence(const msg::AxleState& s, const SourceRestarts::Obse
   next_sequence_[s.axle_index()] = s.sequence_number() + 1;
 }
 
-void McapSink::WriteAxleStates(std::span<const msg::AxleState> take, std::uint64_t log_time_ns) {
-  if (axle_channel_ == 0) throw std::logic_error("axle_state is not recorded");
-  const std::uint64_t log = LogTime(log_time_ns);
+void McapSink::WriteAxleStates(std::span<const msg::AxleState> take,
+                               std::uint64_t receive_time_ns) {
+  if (!options_.axle_state) throw std::logic_error("axle_state is not recorded");
+  const std::uint64_t receive = ReceiveTime(receive_time_ns);
   order_.clear();
   // Segments are told in each axle's order of arrival (the take's order), before sorting.
   for (const auto& s : take) order_.push_back(Ordered{&s, restarts_.Observe(s)});
@@ -82,25 +88,27 @@ void McapSink::WriteAxleStates(std::span<const msg::AxleState> take, std::uint64
     const msg::AxleState& s = *o.state;
     CheckSequence(s, o.observation);
     mcap::EncodeCdr(s, buf_);
-    writer_.Write(axle_channel_, static_cast<std::uint32_t>(s.sequence_number()), log,
-                  PublishTimeNs(s.time_s()), buf_);
+    Put(axle_channel_, "railtwin/axle_state", mcap::SchemaName<msg::AxleState>(),
+        static_cast<std::uint32_t>(s.sequence_number()), PublishTimeNs(s.time_s()), receive);
   }
 }
 
-void McapSink::WriteBatch(const msg::AxleStateBatch& batch, std::uint64_t log_time_ns) {
-  if (batch_channel_ == 0) throw std::logic_error("axle_state is not recorded");
+void McapSink::WriteBatch(const msg::AxleStateBatch& batch, std::uint64_t receive_time_ns) {
+  if (!options_.axle_state) throw std::logic_error("axle_state is not recorded");
   for (const auto& s : batch.states()) CheckSequence(s, restarts_.Observe(s));
   mcap::EncodeCdr(batch, buf_);
-  const double t = batch.states().empty() ? 0.0 : batch.states().front().time_s();
-  writer_.Write(batch_channel_, static_cast<std::uint32_t>(batch.sequence_number()),
-                LogTime(log_time_ns), PublishTimeNs(t), buf_);
+  const std::uint64_t t =
+      batch.states().empty() ? last_sample_ns_ : PublishTimeNs(batch.states().front().time_s());
+  Put(batch_channel_, "railtwin/axle_state_batch", mcap::SchemaName<msg::AxleStateBatch>(),
+      static_cast<std::uint32_t>(batch.sequence_number()), t, ReceiveTime(receive_time_ns));
 }
 
-void McapSink::WriteEstimate(const msg::AdhesionEstimate& e, std::uint64_t log_time_ns) {
-  if (estimate_channel_ == 0) throw std::logic_error("adhesion_estimate is not recorded");
+void McapSink::WriteEstimate(const msg::AdhesionEstimate& e, std::uint64_t receive_time_ns) {
+  if (!options_.adhesion_estimate) throw std::logic_error("adhesion_estimate is not recorded");
   mcap::EncodeCdr(e, buf_);
-  writer_.Write(estimate_channel_, static_cast<std::uint32_t>(e.sequence_number()),
-                LogTime(log_time_ns), PublishTimeNs(e.time_s()), buf_);
+  Put(estimate_channel_, "railtwin/adhesion_estimate", mcap::SchemaName<msg::AdhesionEstimate>(),
+      static_cast<std::uint32_t>(e.sequence_number()), PublishTimeNs(e.time_s()),
+      ReceiveTime(receive_time_ns));
 }
 
 }  // namespace railtwin::record

@@ -8,6 +8,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "railtwin/mcap/mcap.h"
@@ -16,14 +17,29 @@
 
 namespace railtwin::record {
 
-/// Sample time stamp time_s as MCAP publish_time [ns]; negative or non-finite times give 0.
+/// Sample time stamp time_s as an MCAP time stamp [ns]; negative or non-finite times give 0.
 std::uint64_t PublishTimeNs(double time_s);
+
+/// What an MCAP message's log_time is (the time Foxglove and PlotJuggler put on their time
+/// axis); the other time of the two goes into publish_time.
+enum class LogTimeSource {
+  /// The sample's own time_s in ns (simulated or replayed time; an 80 s run fills 80 s of the
+  /// timeline whatever the replay rate); publish_time is the receive time (wall clock).
+  kSampleTime,
+  /// The receive time (system clock, ns since 1970, never decreasing in file order);
+  /// publish_time is the sample's time_s.
+  kReceiveTime,
+};
+/// "sample" or "receive" (the --log-time values); throws std::invalid_argument otherwise.
+LogTimeSource ParseLogTimeSource(const std::string& text);
 
 /// Writes received samples into an MCAP file: channel `railtwin/axle_state` (schema
 /// railtwin::msg::AxleState), `railtwin/axle_state_batch` (AxleStateBatch, as received: a bulk
-/// replay's batches stay batches) and `railtwin/adhesion_estimate` (AdhesionEstimate), each
-/// created when its topic is recorded. log_time is the receive time, publish_time the sample's
-/// time_s; the MCAP sequence is the sample's sequence_number (low 32 bits). The states of one
+/// replay's batches stay batches) and `railtwin/adhesion_estimate` (AdhesionEstimate). A
+/// channel and its schema are written with the channel's first message: a channel that carries
+/// nothing is not in the file. log_time and publish_time: see LogTimeSource (a batch has the
+/// time of its first state; an empty batch the newest sample time written before it, 0 at
+/// first). The MCAP sequence is the sample's sequence_number (low 32 bits). The states of one
 /// take are written in time order (stable, so each axle's order is kept): a DDS take groups a
 /// keyed topic's samples by instance. A restarted source (SourceRestarts, record_core.h) begins
 /// a new run segment: within a take the old segment's states come first, then the new one's, so
@@ -36,7 +52,8 @@ class McapSink {
     bool adhesion_estimate = true;            ///< channel adhesion_estimate
     std::uint32_t vehicle_id = 1;             ///< stated in the channels' metadata
     std::size_t chunk_size_bytes = 1u << 20;  ///< MCAP chunk bound; see mcap::Writer
-    SourceRestarts::Options restarts{};       ///< how a restarted source is told
+    LogTimeSource log_time = LogTimeSource::kSampleTime;  ///< what log_time is
+    SourceRestarts::Options restarts{};                   ///< how a restarted source is told
     /// Throws std::invalid_argument naming the field and value.
     void Validate() const;
   };
@@ -44,10 +61,11 @@ class McapSink {
   /// Creates the file (throws std::runtime_error when it cannot).
   McapSink(const std::string& path, Options options);
 
-  /// log_time_ns is clamped so that log times never decrease.
-  void WriteAxleStates(std::span<const msg::AxleState> take, std::uint64_t log_time_ns);
-  void WriteBatch(const msg::AxleStateBatch& batch, std::uint64_t log_time_ns);
-  void WriteEstimate(const msg::AdhesionEstimate& estimate, std::uint64_t log_time_ns);
+  /// receive_time_ns: the wall clock when the samples were taken [ns since 1970]; clamped so
+  /// that receive times never decrease.
+  void WriteAxleStates(std::span<const msg::AxleState> take, std::uint64_t receive_time_ns);
+  void WriteBatch(const msg::AxleStateBatch& batch, std::uint64_t receive_time_ns);
+  void WriteEstimate(const msg::AdhesionEstimate& estimate, std::uint64_t receive_time_ns);
   /// Writes the open chunk and flushes the file (bounds what a kill can lose).
   void Flush() { writer_.FlushChunk(); }
   /// Finishes the file: last chunk, summary, footer.
@@ -63,7 +81,10 @@ class McapSink {
   std::uint64_t bytes_written() const { return writer_.bytes_written(); }
 
  private:
-  std::uint64_t LogTime(std::uint64_t t);
+  std::uint64_t ReceiveTime(std::uint64_t t);
+  // Writes one message, creating the channel (and its schema) on first use.
+  void Put(std::uint16_t& channel, std::string_view topic, std::string_view schema,
+           std::uint32_t sequence, std::uint64_t sample_ns, std::uint64_t receive_ns);
   struct Ordered {
     const msg::AxleState* state = nullptr;
     SourceRestarts::Observation observation;
@@ -73,7 +94,8 @@ class McapSink {
   Options options_;
   mcap::Writer writer_;
   std::uint16_t axle_channel_ = 0, batch_channel_ = 0, estimate_channel_ = 0;
-  std::uint64_t last_log_ns_ = 0;
+  std::uint64_t last_receive_ns_ = 0;
+  std::uint64_t last_sample_ns_ = 0;  // newest sample time written
   std::vector<std::uint8_t> buf_;
   std::vector<Ordered> order_;
   SourceRestarts restarts_;

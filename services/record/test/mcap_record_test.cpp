@@ -15,6 +15,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -64,7 +65,8 @@ class McapRecord : public railtwin::record_test::ProcessFixture {
       EXPECT_EQ(s.time_s(), row.time_s);
       EXPECT_EQ(s.wheel_speed_radps(), a.speed_radps);
       EXPECT_EQ(s.torque_Nm(), a.torque_Nm);
-      EXPECT_EQ(m.publish_time_ns, static_cast<std::uint64_t>(std::llround(row.time_s * 1e9)));
+      // log_time: the sample's own time_s in ns (the default --log-time sample).
+      EXPECT_EQ(m.log_time_ns, static_cast<std::uint64_t>(std::llround(row.time_s * 1e9)));
       ++per_axle[s.axle_index()];
     }
     return per_axle;
@@ -130,6 +132,10 @@ TEST_F(McapRecord, EstimatesOfAnMcapReplayEqualThoseOfTheCsvReplay) {
   EXPECT_EQ(r.statistics()->message_count, 30u);
   EXPECT_EQ(r.profile(), "");
   EXPECT_EQ(r.library(), "railtwin");
+  // Only the channel that carried something: no per-sample axle_state channel, no schema.
+  ASSERT_EQ(r.channels().size(), 1u);
+  ASSERT_EQ(r.schemas().size(), 1u);
+  EXPECT_EQ(r.statistics()->channel_count, 1u);
   std::size_t states = 0;
   for (const auto& m : msgs) {
     const auto& c = r.channels().at(m.channel_id);
@@ -137,6 +143,10 @@ TEST_F(McapRecord, EstimatesOfAnMcapReplayEqualThoseOfTheCsvReplay) {
     EXPECT_EQ(r.schemas().at(c.schema_id).name, "railtwin::msg::AxleStateBatch");
     msg::AxleStateBatch b;
     mcap::DecodeCdr(m.data, b);
+    ASSERT_FALSE(b.states().empty());
+    // A batch's log_time is its first state's time_s in ns.
+    EXPECT_EQ(m.log_time_ns,
+              static_cast<std::uint64_t>(std::llround(b.states().front().time_s() * 1e9)));
     for (const auto& s : b.states()) {
       const auto& row = input.samples.at(states / 4);
       EXPECT_EQ(s.time_s(), row.time_s);
@@ -145,7 +155,12 @@ TEST_F(McapRecord, EstimatesOfAnMcapReplayEqualThoseOfTheCsvReplay) {
     }
   }
   EXPECT_EQ(states, 4 * kRows);
-  PythonCheck(Path("rec.mcap"), "ok messages=30 channels=2 schemas=2 chunks=");
+  // The time line of a viewer spans the run's own time, whatever the replay rate (max here).
+  EXPECT_EQ(r.statistics()->message_start_time_ns,
+            static_cast<std::uint64_t>(std::llround(input.samples.front().time_s * 1e9)));
+  EXPECT_EQ(r.statistics()->message_end_time_ns,
+            static_cast<std::uint64_t>(std::llround(input.samples.at(kRows - 100).time_s * 1e9)));
+  PythonCheck(Path("rec.mcap"), "ok messages=30 channels=1 schemas=1 chunks=");
 
   constexpr int kDomain = 104;
   rt::ParticipantConfig pc;
@@ -208,16 +223,20 @@ TEST_F(McapRecord, SigtermLeavesAnIndexedFileWithEverySampleReceived) {
     msg::AdhesionEstimate e;
     mcap::DecodeCdr(m.data, e);
     mu_max.push_back(e.mu_max());
-    EXPECT_EQ(m.publish_time_ns, static_cast<std::uint64_t>(std::llround(e.time_s() * 1e9)));
+    EXPECT_EQ(m.log_time_ns, static_cast<std::uint64_t>(std::llround(e.time_s() * 1e9)));
   }
   std::vector<double> want_mu_max;
   for (int k = 0; k < 5; ++k) want_mu_max.push_back(0.3 - 0.01 * k);  // as published
   EXPECT_EQ(mu_max, want_mu_max);
-  // Log times (receive times) never decrease in file order.
+  // Publish times (receive times, wall clock) never decrease in file order.
   for (std::size_t k = 1; k < msgs.size(); ++k) {
-    ASSERT_GE(msgs[k].log_time_ns, msgs[k - 1].log_time_ns) << k;
+    ASSERT_GE(msgs[k].publish_time_ns, msgs[k - 1].publish_time_ns) << k;
   }
-  PythonCheck(Path("rec.mcap"), "ok messages=1605 channels=3 schemas=3 chunks=");
+  // axle_state and adhesion_estimate carried samples, axle_state_batch nothing: left out.
+  std::set<std::string> topics;
+  for (const auto& [id, c] : r.channels()) topics.insert(c.topic);
+  EXPECT_EQ(topics, (std::set<std::string>{"railtwin/axle_state", "railtwin/adhesion_estimate"}));
+  PythonCheck(Path("rec.mcap"), "ok messages=1605 channels=2 schemas=2 chunks=");
 }
 
 // SIGKILL: no summary, no footer; everything in the chunks flushed before the kill is read and

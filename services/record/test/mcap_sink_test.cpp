@@ -44,40 +44,46 @@ TEST(PublishTimeNs, SecondsToNanosecondsClampedAtZero) {
   EXPECT_EQ(PublishTimeNs(std::numeric_limits<double>::quiet_NaN()), 0u);
 }
 
-TEST(McapSink, WritesChannelsSchemasAndTakesInTimeOrder) {
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("railtwin-mcap-sink-" + std::to_string(::getpid()) + ".mcap"))
-                               .string();
-  {
-    McapSink sink(path, McapSink::Options{.vehicle_id = 7});
-    // A take grouped by instance (axle), as DDS returns it.
-    const std::vector<msg::AxleState> take{State(1, 0.001, 0), State(1, 0.002, 1),
-                                           State(2, 0.001, 0), State(2, 0.002, 1)};
-    sink.WriteAxleStates(take, 5000);
-    msg::AxleStateBatch b;
-    b.vehicle_id(1);
-    b.sequence_number(3);
-    b.states().push_back(State(1, 0.003, 2));
-    b.states().push_back(State(2, 0.003, 2));
-    sink.WriteBatch(b, 4000);  // an earlier clock reading: log time stays at 5000
-    msg::AdhesionEstimate e;
-    e.vehicle_id(1);
-    e.time_s(0.05);
-    e.mu_max(0.3);
-    sink.WriteEstimate(e, 6000);
-    EXPECT_EQ(sink.statistics().message_count, 6u);
-    EXPECT_EQ(sink.sequence_gaps(), 0u);
-    const std::vector<msg::AxleState> after_gap{State(2, 0.005, 4)};  // axle 2: 3 missing
-    sink.WriteAxleStates(after_gap, 7000);
-    EXPECT_EQ(sink.sequence_gaps(), 1u);
-    sink.Close();
-  }
+std::string TempPath(const std::string& stem) {
+  return (std::filesystem::temp_directory_path() /
+          ("railtwin-mcap-sink-" + stem + "-" + std::to_string(::getpid()) + ".mcap"))
+      .string();
+}
+
+// Writes a take grouped by instance (axle), a batch with an earlier clock reading, an estimate
+// and a state after a sequence gap, as received at the given wall-clock times.
+void WriteSampleFile(McapSink& sink) {
+  const std::vector<msg::AxleState> take{State(1, 0.001, 0), State(1, 0.002, 1), State(2, 0.001, 0),
+                                         State(2, 0.002, 1)};
+  sink.WriteAxleStates(take, 5000);
+  msg::AxleStateBatch b;
+  b.vehicle_id(1);
+  b.sequence_number(3);
+  b.states().push_back(State(1, 0.003, 2));
+  b.states().push_back(State(2, 0.003, 2));
+  sink.WriteBatch(b, 4000);  // an earlier clock reading: receive time stays at 5000
+  msg::AdhesionEstimate e;
+  e.vehicle_id(1);
+  e.time_s(0.05);
+  e.mu_max(0.3);
+  sink.WriteEstimate(e, 6000);
+  EXPECT_EQ(sink.statistics().message_count, 6u);
+  EXPECT_EQ(sink.sequence_gaps(), 0u);
+  const std::vector<msg::AxleState> after_gap{State(2, 0.005, 4)};  // axle 2: 3 missing
+  sink.WriteAxleStates(after_gap, 7000);
+  EXPECT_EQ(sink.sequence_gaps(), 1u);
+  sink.Close();
+}
+
+// The messages of WriteSampleFile: channels, schemas, order and payloads; returns them.
+std::vector<mcap::Message> CheckSampleFile(const std::string& path) {
   mcap::Reader r(path);
   const std::vector<mcap::Message> msgs = ReadAll(r);
   std::filesystem::remove(path);
   EXPECT_FALSE(r.truncated());
-  ASSERT_EQ(r.schemas().size(), 3u);
-  ASSERT_EQ(r.channels().size(), 3u);
+  EXPECT_EQ(r.schemas().size(), 3u);
+  EXPECT_EQ(r.channels().size(), 3u);
+  if (r.channels().size() != 3u) return {};
   const std::vector<std::pair<std::string, std::string>> want{
       {"railtwin/axle_state", "railtwin::msg::AxleState"},
       {"railtwin/axle_state_batch", "railtwin::msg::AxleStateBatch"},
@@ -92,7 +98,8 @@ TEST(McapSink, WritesChannelsSchemasAndTakesInTimeOrder) {
     EXPECT_EQ(s.encoding, "omgidl");
     EXPECT_EQ(s.data, mcap::RailtwinIdl());
   }
-  ASSERT_EQ(msgs.size(), 7u);
+  EXPECT_EQ(msgs.size(), 7u);
+  if (msgs.size() != 7u) return {};
   const std::vector<std::pair<std::uint16_t, double>> order{
       {1, 0.001}, {2, 0.001}, {1, 0.002}, {2, 0.002}};
   for (std::size_t k = 0; k < 4; ++k) {
@@ -102,28 +109,139 @@ TEST(McapSink, WritesChannelsSchemasAndTakesInTimeOrder) {
     EXPECT_EQ(s.axle_index(), order[k].first) << k;
     EXPECT_EQ(s.time_s(), order[k].second) << k;
     EXPECT_EQ(s, State(order[k].first, order[k].second, k / 2)) << k;
-    EXPECT_EQ(msgs[k].log_time_ns, 5000u);
-    EXPECT_EQ(msgs[k].publish_time_ns, PublishTimeNs(order[k].second));
     EXPECT_EQ(msgs[k].sequence, k / 2);
   }
   EXPECT_EQ(msgs[4].channel_id, 2);
-  EXPECT_EQ(msgs[4].log_time_ns, 5000u);
-  EXPECT_EQ(msgs[4].publish_time_ns, 3'000'000u);
   msg::AxleStateBatch b;
   mcap::DecodeCdr(msgs[4].data, b);
   EXPECT_EQ(b.states().size(), 2u);
   EXPECT_EQ(msgs[5].channel_id, 3);
+  // The statistics cover the log times written.
+  EXPECT_TRUE(r.statistics().has_value());
+  return msgs;
+}
+
+// Default: log_time is the sample's time_s in ns, publish_time the (never decreasing) receive
+// time. An 80 s run replayed at any rate fills 80 s of a viewer's timeline.
+TEST(McapSink, LogTimeIsTheSampleTimeByDefault) {
+  const std::string path = TempPath("sample-time");
+  {
+    McapSink sink(path, McapSink::Options{.vehicle_id = 7});
+    WriteSampleFile(sink);
+  }
+  const std::vector<mcap::Message> msgs = CheckSampleFile(path);
+  ASSERT_EQ(msgs.size(), 7u);
+  const std::vector<double> time_s{0.001, 0.001, 0.002, 0.002, 0.003, 0.05, 0.005};
+  const std::vector<std::uint64_t> receive{5000, 5000, 5000, 5000, 5000, 6000, 7000};
+  for (std::size_t k = 0; k < msgs.size(); ++k) {
+    // time_s x 1e9 exactly, rounded to the ns.
+    EXPECT_EQ(msgs[k].log_time_ns, static_cast<std::uint64_t>(std::llround(time_s[k] * 1e9))) << k;
+    EXPECT_EQ(msgs[k].publish_time_ns, receive[k]) << k;
+  }
+  EXPECT_EQ(msgs[4].log_time_ns, 3'000'000u);  // a batch: its first state's time
+  EXPECT_EQ(msgs[5].log_time_ns, 50'000'000u);
+}
+
+// --log-time receive: log_time is the receive time (clamped so that it never decreases),
+// publish_time the sample time.
+TEST(McapSink, LogTimeIsTheReceiveTimeOnRequest) {
+  const std::string path = TempPath("receive-time");
+  {
+    McapSink sink(path,
+                  McapSink::Options{.vehicle_id = 7, .log_time = LogTimeSource::kReceiveTime});
+    WriteSampleFile(sink);
+  }
+  const std::vector<mcap::Message> msgs = CheckSampleFile(path);
+  ASSERT_EQ(msgs.size(), 7u);
+  for (std::size_t k = 0; k < 4; ++k) {
+    msg::AxleState s;
+    mcap::DecodeCdr(msgs[k].data, s);
+    EXPECT_EQ(msgs[k].log_time_ns, 5000u);
+    EXPECT_EQ(msgs[k].publish_time_ns, PublishTimeNs(s.time_s()));
+  }
+  EXPECT_EQ(msgs[4].log_time_ns, 5000u);
+  EXPECT_EQ(msgs[4].publish_time_ns, 3'000'000u);
   EXPECT_EQ(msgs[5].log_time_ns, 6000u);
   EXPECT_EQ(msgs[5].publish_time_ns, 50'000'000u);
+  EXPECT_EQ(ParseLogTimeSource("sample"), LogTimeSource::kSampleTime);
+  EXPECT_EQ(ParseLogTimeSource("receive"), LogTimeSource::kReceiveTime);
+  EXPECT_THROW(ParseLogTimeSource("wall"), std::invalid_argument);
+}
+
+// A channel is written with its first message: topics recorded but silent are not in the file,
+// which stays valid (summary, indexes, CRCs; Reader verifies them) with the channels it has.
+TEST(McapSink, ChannelsThatCarriedNothingAreLeftOut) {
+  const std::string path = TempPath("empty-channels");
+  {
+    McapSink sink(path, McapSink::Options{});  // axle_state and adhesion_estimate recorded
+    msg::AdhesionEstimate e;
+    e.vehicle_id(1);
+    e.axle_index(2);
+    e.time_s(1.25);
+    sink.WriteEstimate(e, 100);
+    sink.Flush();
+    e.time_s(1.5);
+    sink.WriteEstimate(e, 200);
+    sink.Close();
+  }
+  mcap::Reader r(path);
+  const std::vector<mcap::Message> msgs = ReadAll(r);
+  EXPECT_FALSE(r.truncated());
+  ASSERT_EQ(r.channels().size(), 1u);
+  ASSERT_EQ(r.schemas().size(), 1u);
+  EXPECT_EQ(r.channels().begin()->second.topic, "railtwin/adhesion_estimate");
+  EXPECT_EQ(r.schemas().begin()->second.name, "railtwin::msg::AdhesionEstimate");
+  ASSERT_EQ(msgs.size(), 2u);
+  EXPECT_EQ(msgs[0].log_time_ns, 1'250'000'000u);
+  EXPECT_EQ(msgs[1].log_time_ns, 1'500'000'000u);
+  ASSERT_TRUE(r.statistics().has_value());
+  EXPECT_EQ(r.statistics()->channel_count, 1u);
+  EXPECT_EQ(r.statistics()->schema_count, 1u);
+  EXPECT_EQ(r.statistics()->message_start_time_ns, 1'250'000'000u);
+  EXPECT_EQ(r.statistics()->message_end_time_ns, 1'500'000'000u);
+  EXPECT_EQ(r.chunk_indexes().size(), 2u);
+  std::filesystem::remove(path);
+
+  // Nothing received at all: a valid file without channels.
+  {
+    McapSink sink(path, McapSink::Options{});
+    sink.Close();
+  }
+  mcap::Reader empty(path);
+  EXPECT_EQ(ReadAll(empty).size(), 0u);
+  EXPECT_FALSE(empty.truncated());
+  EXPECT_TRUE(empty.channels().empty());
+  ASSERT_TRUE(empty.statistics().has_value());
+  EXPECT_EQ(empty.statistics()->message_count, 0u);
+  std::filesystem::remove(path);
+}
+
+// An empty batch takes the newest sample time written before it, so that the time line stays
+// the run's own.
+TEST(McapSink, AnEmptyBatchTakesTheNewestSampleTime) {
+  const std::string path = TempPath("empty-batch");
+  {
+    McapSink sink(path, McapSink::Options{.adhesion_estimate = false});
+    const std::vector<msg::AxleState> take{State(1, 2.5, 0)};
+    sink.WriteAxleStates(take, 10);
+    msg::AxleStateBatch b;
+    b.vehicle_id(1);
+    sink.WriteBatch(b, 20);
+    sink.Close();
+  }
+  mcap::Reader r(path);
+  const std::vector<mcap::Message> msgs = ReadAll(r);
+  std::filesystem::remove(path);
+  ASSERT_EQ(msgs.size(), 2u);
+  EXPECT_EQ(msgs[1].log_time_ns, 2'500'000'000u);
+  EXPECT_EQ(msgs[1].publish_time_ns, 20u);
 }
 
 // A take grouped by instance across a restart of the source (clock and sequence numbers begin
 // again): every state is written, the old segment's first, each in time order; the restart is
 // counted, not taken for a sequence gap.
 TEST(McapSink, KeepsARestartedSourceInOrderOfArrival) {
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("railtwin-mcap-sink-restart-" + std::to_string(::getpid()) + ".mcap"))
-                               .string();
+  const std::string path = TempPath("restart");
   std::uint32_t restarts = 0;
   std::uint64_t gaps = 0;
   {
@@ -158,7 +276,7 @@ TEST(McapSink, KeepsARestartedSourceInOrderOfArrival) {
     mcap::DecodeCdr(msgs[k].data, s);
     EXPECT_EQ(s.axle_index(), order[k].first) << k;
     EXPECT_EQ(s.time_s(), order[k].second) << k;
-    EXPECT_EQ(msgs[k].publish_time_ns, PublishTimeNs(order[k].second)) << k;
+    EXPECT_EQ(msgs[k].log_time_ns, PublishTimeNs(order[k].second)) << k;
   }
   EXPECT_EQ(r.channels().at(msgs[8].channel_id).topic, "railtwin/axle_state_batch");
 }

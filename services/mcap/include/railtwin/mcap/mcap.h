@@ -67,8 +67,8 @@ struct Channel {
 struct Message {
   std::uint16_t channel_id = 0;
   std::uint32_t sequence = 0;
-  std::uint64_t log_time_ns = 0;      ///< when the message was received
-  std::uint64_t publish_time_ns = 0;  ///< when it was published (railtwin: the sample time)
+  std::uint64_t log_time_ns = 0;      ///< the viewers' time axis (railtwin-record: see McapSink)
+  std::uint64_t publish_time_ns = 0;  ///< the other time stamp
   std::vector<std::uint8_t> data;
   std::uint64_t file_offset = 0;   ///< reader: offset of the record (in a chunk: of the chunk)
   std::uint64_t chunk_offset = 0;  ///< reader: offset of the record in the chunk's records
@@ -109,7 +109,9 @@ class FormatError : public std::runtime_error {
 };
 
 /// Writes an MCAP file: magic, Header, then Schema and Channel records as they are added,
-/// messages in uncompressed chunks each followed by its MessageIndex records, and at Close()
+/// messages in uncompressed chunks each followed by its MessageIndex records (entries sorted by
+/// log time, file order among equal times; log times need not increase in file order), and at
+/// Close()
 /// DataEnd, the summary (Schema, Channel, Statistics, ChunkIndex records), the SummaryOffset
 /// records, the Footer and the closing magic.
 ///
