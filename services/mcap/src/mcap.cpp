@@ -1,6 +1,7 @@
 #include "railtwin/mcap/mcap.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <utility>
@@ -125,6 +126,12 @@ std::uint32_t Crc32(std::span<const std::uint8_t> data, std::uint32_t crc) {
   std::uint32_t c = ~crc;
   for (const std::uint8_t b : data) c = kCrcTable[(c ^ b) & 0xFFu] ^ (c >> 8);
   return ~c;
+}
+
+std::uint64_t TimeNs(double time_s) {
+  if (!std::isfinite(time_s) || time_s <= 0.0) return 0;
+  if (time_s >= 1.8e10) return UINT64_MAX;
+  return static_cast<std::uint64_t>(std::llround(time_s * 1e9));
 }
 
 FormatError::FormatError(const std::string& file, std::uint64_t offset, const std::string& reason)

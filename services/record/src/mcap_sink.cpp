@@ -1,18 +1,13 @@
 #include "mcap_sink.h"
 
 #include <algorithm>
-#include <cmath>
 #include <stdexcept>
 
 #include "railtwin/mcap/cdr.h"
 
 namespace railtwin::record {
 
-std::uint64_t PublishTimeNs(double time_s) {
-  if (!std::isfinite(time_s) || time_s <= 0.0) return 0;
-  if (time_s >= 1.8e10) return UINT64_MAX;  // beyond uint64 ns (year 2540)
-  return static_cast<std::uint64_t>(std::llround(time_s * 1e9));
-}
+std::uint64_t PublishTimeNs(double time_s) { return mcap::TimeNs(time_s); }
 
 void McapSink::Options::Validate() const {
   if (!axle_state && !adhesion_estimate) {

@@ -49,6 +49,10 @@ enum class Opcode : std::uint8_t {
 /// the CRC of a followed by b. Table-driven, one byte per step.
 std::uint32_t Crc32(std::span<const std::uint8_t> data, std::uint32_t crc = 0);
 
+/// A time in seconds as an MCAP time stamp [ns], rounded to the ns: negative or non-finite times
+/// give 0, times beyond uint64 ns (year 2554) UINT64_MAX.
+std::uint64_t TimeNs(double time_s);
+
 struct Schema {
   std::uint16_t id = 0;  ///< >= 1 (0 is reserved for "no schema")
   std::string name;      ///< e.g. "railtwin::msg::AxleState"
