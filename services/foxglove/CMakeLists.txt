@@ -45,7 +45,7 @@ railtwin_test(railtwin_foxglove_test
   LIBS railtwin_foxglove_bridge railtwin_foxglove_test_client nlohmann_json::nlohmann_json
        yaml-cpp)
 
-# Loopback DDS (domains 150 to 152): railtwin-replay and a test writer -> railtwin-foxglove ->
+# Loopback DDS (domains 150 to 153): railtwin-replay and a test writer -> railtwin-foxglove ->
 # the protocol client; schemas, values and time stamps against the source.
 railtwin_test(railtwin_foxglove_dds_test
   SOURCES test/foxglove_dds_test.cpp

@@ -341,9 +341,12 @@ struct Server::Impl {
   // Queues a frame for one client, dropping its oldest when the queue is full.
   void Enqueue(Client& c, std::string frame) {
     if (c.queue.size() >= opt.client_queue_messages) {
+      // A time frame dropped is no message lost (a newer one follows).
+      if (static_cast<std::uint8_t>(c.queue.front()[0]) == kOpMessageData) {
+        ++c.dropped;
+        ++frames_dropped;
+      }
       c.queue.pop_front();
-      ++c.dropped;
-      ++frames_dropped;
     }
     c.queue.push_back(std::move(frame));
   }

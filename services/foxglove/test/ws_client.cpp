@@ -28,12 +28,20 @@ struct WsClient::Impl {
   std::string subprotocol;
 };
 
-WsClient::WsClient(const std::string& url, std::vector<std::string> subprotocols, double timeout_s)
+WsClient::WsClient(const std::string& url, std::vector<std::string> subprotocols, double timeout_s,
+                   int receive_buffer_bytes)
     : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.ws.clear_access_channels(websocketpp::log::alevel::all);
   s.ws.clear_error_channels(websocketpp::log::elevel::all);
   s.ws.init_asio();
+  if (receive_buffer_bytes > 0) {
+    // Once connected (the socket is not open before): Linux shrinks the receive window to it.
+    s.ws.set_tcp_post_init_handler([&s, receive_buffer_bytes](websocketpp::connection_hdl h) {
+      s.ws.get_con_from_hdl(h)->get_raw_socket().set_option(
+          asio::socket_base::receive_buffer_size(receive_buffer_bytes));
+    });
+  }
   s.ws.set_open_handler([&s](websocketpp::connection_hdl) {
     std::lock_guard<std::mutex> lock(s.m);
     s.open = true;

@@ -19,10 +19,11 @@ struct Frame {
 class WsClient {
  public:
   /// Connects to `url`; throws std::runtime_error (with the reason) unless the connection is
-  /// open within timeout_s.
+  /// open within timeout_s. receive_buffer_bytes > 0 sets the socket's SO_RCVBUF (a small one
+  /// keeps the kernel from absorbing what a paused client does not read).
   explicit WsClient(const std::string& url,
                     std::vector<std::string> subprotocols = {"foxglove.websocket.v1"},
-                    double timeout_s = 5.0);
+                    double timeout_s = 5.0, int receive_buffer_bytes = 0);
   ~WsClient();
   WsClient(const WsClient&) = delete;
   WsClient& operator=(const WsClient&) = delete;
