@@ -13,6 +13,7 @@ jobs=${RAILTWIN_JOBS:-$(nproc)}
 packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libsundials-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
+  libwebsocketpp-dev libasio-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless libspdlog-dev
   gnuplot-nox iproute2 procps clang-format git openssl

@@ -58,3 +58,10 @@ if(TARGET railtwin_foxglove_dds_test)
     RAILTWIN_REPLAY_EXE="$<TARGET_FILE:railtwin-replay>")
   add_dependencies(railtwin_foxglove_dds_test railtwin-foxglove railtwin-replay)
 endif()
+
+if(RAILTWIN_BUILD_BENCHMARKS AND RAILTWIN_BUILD_TESTS)
+  add_executable(railtwin_foxglove_bench bench/foxglove_bench.cpp)
+  target_link_libraries(railtwin_foxglove_bench PRIVATE railtwin_foxglove_ws
+    railtwin_foxglove_test_client railtwin::mcap_msg benchmark::benchmark)
+  railtwin_warnings(railtwin_foxglove_bench)
+endif()

@@ -369,6 +369,12 @@ Server::Server(ServerOptions options, std::vector<ChannelInfo> channels, LogFn l
   s.ws.clear_error_channels(websocketpp::log::elevel::all);
   s.ws.init_asio();
   s.ws.set_reuse_addr(true);
+  // No Nagle: a live view wants each frame out at once, and Nagle's wait for the ACK of the
+  // previous segment meets the client's delayed ACK (40 ms stalls in bursts).
+  s.ws.set_tcp_post_init_handler([&s](Hdl h) {
+    websocketpp::lib::error_code ec;
+    s.ws.get_con_from_hdl(h)->get_raw_socket().set_option(asio::ip::tcp::no_delay(true), ec);
+  });
   s.ws.set_validate_handler([&s](Hdl h) {
     const auto con = s.ws.get_con_from_hdl(h);
     for (const auto& p : con->get_requested_subprotocols()) {
