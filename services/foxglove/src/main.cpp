@@ -63,11 +63,12 @@ class TypedTopic final : public Topic {
   std::size_t Forward(fg::Server& server, fg::Timestamper& stamps) override {
     const std::vector<T> take = sub_.TakeAll();
     const std::uint64_t wall = WallClockNs();
+    // Latched topics keep every instance's newest sample for later subscriptions, so they are
+    // encoded even while nobody subscribes; others only when somebody does.
+    const bool wanted = kLatched || (!take.empty() && server.subscribers(channel_) > 0);
     for (const T& m : take) {
       const std::uint64_t t = stamps.Stamp(fg::SampleTime(m), wall);
-      // Latched topics keep every instance's newest sample for later subscriptions, so it is
-      // encoded even while nobody subscribes.
-      if (!kLatched && server.subscribers(channel_) == 0) continue;
+      if (!wanted) continue;
       mcap::EncodeCdr(m, buf_);
       if (kLatched) {
         const std::string key = fg::InstanceKey(m);

@@ -40,6 +40,21 @@ TEST(FoxgloveBridge, DefaultConfigurationServesTheObservedTopicsOnLocalhost) {
   EXPECT_EQ(TopicName("railtwin/heartbeat"), "railtwin/heartbeat");
 }
 
+// deploy/config/foxglove.yaml states every key with its default.
+TEST(FoxgloveBridge, TheShippedConfigurationStatesTheDefaults) {
+  const BridgeConfig c = ParseBridgeConfig(
+      YAML::LoadFile(std::string(RAILTWIN_SOURCE_DIR) + "/deploy/config/foxglove.yaml"));
+  const BridgeConfig d;
+  EXPECT_EQ(c.server.address, d.server.address);
+  EXPECT_EQ(c.server.port, d.server.port);
+  EXPECT_EQ(c.topics, d.topics);
+  EXPECT_EQ(c.timestamps, d.timestamps);
+  EXPECT_EQ(c.server.client_queue_messages, d.server.client_queue_messages);
+  EXPECT_EQ(c.server.client_buffer_bytes, d.server.client_buffer_bytes);
+  EXPECT_EQ(c.inbox_capacity, d.inbox_capacity);
+  EXPECT_EQ(c.stats_period_s, d.stats_period_s);
+}
+
 TEST(FoxgloveBridge, YamlKeysAreReadAndBadOnesNamed) {
   const BridgeConfig c = ParseBridgeConfig(YAML::Load(
       "domain_id: 5\naddress: 0.0.0.0\nport: 0\ntopics: [adhesion_estimate, railtwin/heartbeat]\n"
