@@ -62,6 +62,9 @@ endif()
 if(RAILTWIN_BUILD_BENCHMARKS AND RAILTWIN_BUILD_TESTS)
   add_executable(railtwin_foxglove_bench bench/foxglove_bench.cpp)
   target_link_libraries(railtwin_foxglove_bench PRIVATE railtwin_foxglove_ws
-    railtwin_foxglove_test_client railtwin::mcap_msg benchmark::benchmark)
+    railtwin_foxglove_test_client railtwin::mcap_msg railtwin::runtime benchmark::benchmark)
+  target_compile_definitions(railtwin_foxglove_bench PRIVATE
+    RAILTWIN_FOXGLOVE_EXE="$<TARGET_FILE:railtwin-foxglove>")
+  add_dependencies(railtwin_foxglove_bench railtwin-foxglove)
   railtwin_warnings(railtwin_foxglove_bench)
 endif()

@@ -1,12 +1,23 @@
 // The Foxglove WebSocket server alone (no DDS): messages per second from Server::Publish to a
-// websocketpp client over loopback TCP, and the one-way time of one message (docs/benchmarks.md,
-// "Foxglove bridge"). The payload is a real AxleState in CDR (115 bytes), as the bridge sends.
+// websocketpp client over loopback TCP, and the one-way time of one message; and the whole
+// bridge: a DDS write of an AdhesionEstimate to its arrival at a WebSocket client through the
+// railtwin-foxglove process (domain 158) (docs/benchmarks.md, "Foxglove bridge"). The server's
+// payload is a real AxleState in CDR (115 bytes), as the bridge sends.
 #include <benchmark/benchmark.h>
 
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "railtwin/mcap/cdr.h"
+#include "railtwin/runtime/participant.h"
+#include "railtwin/runtime/process.h"
+#include "railtwin/runtime/pubsub.h"
 #include "ws_client.h"
 #include "ws_server.h"
 
@@ -62,6 +73,59 @@ void BM_PublishToClient(benchmark::State& state) {
   state.counters["dropped"] = static_cast<double>(s.server.stats().frames_dropped);
 }
 BENCHMARK(BM_PublishToClient)->Arg(1)->Arg(100)->Arg(1000)->UseRealTime();
+
+// One estimate at a time: DDS write -> railtwin-foxglove (DDS reader, inbox, bridge thread,
+// server thread) -> the client; the time per iteration is the one-way latency.
+void BM_DdsToClientLatency(benchmark::State& state) {
+  namespace rt = railtwin::runtime;
+  using namespace std::chrono_literals;
+  constexpr int kDomain = 158;
+  const std::string port_file = "/tmp/railtwin-foxglove-bench-" + std::to_string(::getpid());
+  std::remove(port_file.c_str());
+  rt::ChildProcess bridge({RAILTWIN_FOXGLOVE_EXE, "--domain", std::to_string(kDomain), "--port",
+                           "0", "--port-file", port_file, "--topics", "adhesion_estimate",
+                           "--heartbeat-period", "0", "--stats-period", "0", "--log-level", "warn"},
+                          rt::ChildProcess::Options{{}, "/dev/null", ""});
+  std::string port;
+  for (int k = 0; k < 500 && (port.empty() || port.back() != '\n'); ++k) {
+    std::this_thread::sleep_for(20ms);
+    port = rt::ReadTextFile(port_file);
+  }
+  std::remove(port_file.c_str());
+  if (port.empty()) {
+    state.SkipWithError("railtwin-foxglove did not start");
+    return;
+  }
+  port.pop_back();
+  fg::test::WsClient client("ws://127.0.0.1:" + port);
+  client.WaitFor([](const auto& f) { return f.size() >= 2; }, 5);
+  client.SendText(R"({"op":"subscribe","subscriptions":[{"id":1,"channelId":1}]})");
+  rt::ParticipantConfig pc;
+  pc.domain_id = kDomain;
+  rt::Participant participant(pc);
+  rt::Publisher<railtwin::msg::AdhesionEstimate> pub(participant);
+  if (!pub.WaitForMatch(1, 10s)) {
+    state.SkipWithError("the bridge's reader did not match");
+    return;
+  }
+  std::this_thread::sleep_for(300ms);
+  railtwin::msg::AdhesionEstimate e;
+  e.vehicle_id(1);
+  std::size_t want = client.frame_count();
+  std::uint64_t k = 0;
+  for (auto _ : state) {
+    e.sequence_number(k);
+    e.time_s(0.001 * static_cast<double>(++k));
+    pub.Write(e);
+    ++want;
+    if (!client.WaitFor([&](const auto& f) { return f.size() >= want; }, 5)) {
+      state.SkipWithError("estimate did not arrive");
+      break;
+    }
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+}
+BENCHMARK(BM_DdsToClientLatency)->UseRealTime();
 
 }  // namespace
 
