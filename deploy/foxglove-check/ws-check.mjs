@@ -3,8 +3,9 @@
 // decodes each message with @foxglove/omgidl-serialization and writes them as JSON lines:
 //   {"topic": ..., "timestamp_ns": ..., "message": {...}}
 // Usage: node ws-check.mjs ws://127.0.0.1:8765 SECONDS OUT.jsonl
-// Prints per topic the messages received and messages/s, the receive-to-decode latency is not
-// measured here (timestamps are sample times). Exit 1 on any schema or decoding error.
+// Prints per topic the messages received and their rate over the window from the first message
+// to the end of SECONDS. Exit 1 on any schema or decoding error. A manual check (npm packages,
+// docs/foxglove.md): never part of the build or the tests.
 import fs from "node:fs";
 import wsProtocol from "@foxglove/ws-protocol";
 import WebSocket from "ws";
