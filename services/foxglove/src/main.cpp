@@ -180,6 +180,10 @@ int Run(rt::ServiceContext& ctx, const fg::BridgeConfig& cfg, const std::string&
   auto next_stats = Clock::now() + period;
   const auto time_period = std::chrono::milliseconds(50);
   auto next_time = Clock::now();
+  // DEGRADED while messages are dropped, until this long passed without a drop.
+  constexpr auto kDegradedHold = std::chrono::seconds(10);
+  bool degraded = false;
+  Clock::time_point degraded_until{};
   auto pending = [&] {
     std::size_t n = 0;
     for (const auto& t : topics) n += t->pending();
@@ -208,7 +212,7 @@ int Run(rt::ServiceContext& ctx, const fg::BridgeConfig& cfg, const std::string&
       server.PublishTime(last_time_ns);
       next_time = now + time_period;
     }
-    const auto [lost, over] = overflowed();
+    const std::uint64_t over = overflowed().second;
     if (st.frames_dropped != reported_drops || over != reported_overflow) {
       // Drops are reported per client by the server; the heartbeat says it too.
       ctx.SetHealth(rt::ServiceHealth::kDegraded,
@@ -221,6 +225,11 @@ int Run(rt::ServiceContext& ctx, const fg::BridgeConfig& cfg, const std::string&
       }
       reported_drops = st.frames_dropped;
       reported_overflow = over;
+      degraded = true;
+      degraded_until = now + kDegradedHold;
+    } else if (degraded && now >= degraded_until) {
+      ctx.SetHealth(rt::ServiceHealth::kRunning);  // nothing dropped for kDegradedHold
+      degraded = false;
     }
     if (cfg.stats_period_s > 0 && now >= next_stats) {
       rt::LogInfo("received " + std::to_string(received) + " samples, " +

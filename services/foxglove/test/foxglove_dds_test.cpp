@@ -77,9 +77,10 @@ class FoxgloveDds : public ::testing::Test {
   }
 
   // railtwin-foxglove on a free port; returns its URL once it listens (port file written).
-  std::string StartBridge(int domain, std::vector<std::string> args) {
-    args.insert(args.end(), {"--port", "0", "--port-file", Path("port"), "--heartbeat-period", "0",
-                             "--stats-period", "0"});
+  std::string StartBridge(int domain, std::vector<std::string> args,
+                          const std::string& heartbeat_period = "0") {
+    args.insert(args.end(), {"--port", "0", "--port-file", Path("port"), "--heartbeat-period",
+                             heartbeat_period, "--stats-period", "0"});
     std::vector<std::string> argv{RAILTWIN_FOXGLOVE_EXE, "--domain", std::to_string(domain)};
     argv.insert(argv.end(), args.begin(), args.end());
     rt::ChildProcess::Options o;
@@ -348,13 +349,14 @@ TEST_F(FoxgloveDds, ALateClientGetsTheLatchedEstimatesStampedWithTheWallClock) {
 // (1.4 kB each, 14 MB: more than socket buffers absorb) at about 5 000 per second; DDS is never
 // held by a websocket (every sample reaches the bridge, none overflows its inbox), the fast
 // client gets every one, the slow one loses its oldest, and the bridge reports the drops (log,
-// summary, the client's warning status). Every message is sent or counted as dropped.
+// summary, the client's warning status, a DEGRADED heartbeat). Every message is sent or
+// counted as dropped.
 TEST_F(FoxgloveDds, ASlowClientHoldsNeitherDdsNorTheOtherClient) {
   constexpr int kDomain = 152;
   constexpr std::size_t kSamples = 10000;
   // Default queue (4096 messages); a 64 KiB socket buffer bound.
   const std::string url =
-      StartBridge(kDomain, {"--topics", "vehicle_state", "--client-buffer-bytes", "65536"});
+      StartBridge(kDomain, {"--topics", "vehicle_state", "--client-buffer-bytes", "65536"}, "0.1");
   ASSERT_FALSE(url.empty());
   WsClient fast(url);
   WsClient slow(url);
@@ -368,6 +370,7 @@ TEST_F(FoxgloveDds, ASlowClientHoldsNeitherDdsNorTheOtherClient) {
   pc.domain_id = kDomain;
   rt::Participant participant(pc);
   rt::Publisher<msg::VehicleState> pub(participant);
+  rt::Subscriber<msg::Heartbeat> heartbeats(participant);
   ASSERT_TRUE(pub.WaitForMatch(1, 10s)) << Err("bridge");
   std::this_thread::sleep_for(300ms);  // the subscriptions reach the server thread
   slow.PauseReading(true);
@@ -396,6 +399,14 @@ TEST_F(FoxgloveDds, ASlowClientHoldsNeitherDdsNorTheOtherClient) {
     EXPECT_EQ(d.timestamp_ns, Ns(0.001 * static_cast<double>(k)));
     ++k;
   }
+  // The bridge's heartbeat says it is degraded, and why.
+  bool degraded = false;
+  for (int n = 0; n < 50 && !degraded; ++n) {
+    const auto h = heartbeats.WaitTake(200ms);
+    degraded = h && h->service() == "foxglove" && h->state() == msg::SERVICE_DEGRADED &&
+               h->detail().find("messages dropped for slow clients") != std::string::npos;
+  }
+  EXPECT_TRUE(degraded) << "no DEGRADED heartbeat naming the drops";
   slow.PauseReading(false);
   // Until the slow client has everything the bridge kept for it (nothing new for 0.5 s).
   std::size_t slow_seen = slow.frame_count();
