@@ -1,6 +1,7 @@
 #include "railtwin/mcap/mcap.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <utility>
@@ -125,6 +126,12 @@ std::uint32_t Crc32(std::span<const std::uint8_t> data, std::uint32_t crc) {
   std::uint32_t c = ~crc;
   for (const std::uint8_t b : data) c = kCrcTable[(c ^ b) & 0xFFu] ^ (c >> 8);
   return ~c;
+}
+
+std::uint64_t TimeNs(double time_s) {
+  if (!std::isfinite(time_s) || time_s <= 0.0) return 0;
+  if (time_s >= 1.8e10) return UINT64_MAX;
+  return static_cast<std::uint64_t>(std::llround(time_s * 1e9));
 }
 
 FormatError::FormatError(const std::string& file, std::uint64_t offset, const std::string& reason)
@@ -290,7 +297,12 @@ void Writer::WriteChunk() {
   Put(chunk_);
   ix.chunk_length = offset_ - ix.chunk_start_offset;
   const std::uint64_t index_start = offset_;
-  for (const auto& [channel, entries] : chunk_index_) {
+  for (auto& [channel, entries] : chunk_index_) {
+    // Sorted by log time (stable: file order among equal times): log times need not increase
+    // in file order (a recording stamped with sample time, whose topics interleave), and an
+    // indexed reader reads each chunk's messages in the order of its index.
+    std::stable_sort(entries.begin(), entries.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
     ix.message_index_offsets[channel] = offset_;
     scratch_.clear();
     Out m(scratch_);
