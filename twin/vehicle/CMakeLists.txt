@@ -5,7 +5,8 @@ add_library(railtwin_vehicle
   src/model.cpp
   src/simulator.cpp
   src/quasi_static.cpp
-  src/sensors.cpp)
+  src/sensors.cpp
+  src/stability.cpp)
 add_library(railtwin::vehicle ALIAS railtwin_vehicle)
 target_include_directories(railtwin_vehicle PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(railtwin_vehicle PUBLIC cxx_std_20)
@@ -21,6 +22,7 @@ railtwin_test(railtwin_vehicle_test
     test/curving_test.cpp
     test/sensors_test.cpp
     test/lockstep_test.cpp
+    test/stability_test.cpp
   LIBS railtwin::vehicle)
 
 if(RAILTWIN_BUILD_BENCHMARKS)

@@ -87,6 +87,8 @@ void ReadContact(Map& m, rv::ContactGeometry& c) {
   m.Get("poisson", c.poisson);
   m.Get("flangeway_clearance_m", c.flangeway_clearance_m);
   m.Get("flange_stiffness_Npm", c.flange_stiffness_Npm);
+  m.Get("flange_contact_angle_rad", c.flange_contact_angle_rad);
+  m.Get("flange_radius_increase_m", c.flange_radius_increase_m);
   m.CheckUnknown();
 }
 void ReadBogie(Map& m, rv::BogieParams& b) {

@@ -15,18 +15,22 @@ int main(int argc, char** argv) {
   double duration = 0.0;
   bool quiet = false;
   bool fig8 = false;
+  bool stability = false;
   app.add_option("scenario", scenario_path, "scenario YAML (deploy/scenarios/*.yaml)");
   app.add_option("-o,--out-dir", opt.out_dir, "directory for CSV and plots");
   app.add_option("--duration", duration, "override the scenario duration [s]");
   app.add_flag("--plot", opt.plot, "write PNG plots with gnuplot");
   app.add_flag("-q,--quiet", quiet, "no progress output");
   app.add_flag("--fig8", fig8, "quasi-static curving study of the seed's Fig. 8 instead");
+  app.add_flag("--stability", stability,
+               "eigenvalues of the linearised Re 460 vs speed (hunting) instead");
   CLI11_PARSE(app, argc, argv);
   opt.progress = !quiet;
   try {
     if (fig8) return railtwin::sim::RunFig8(opt, std::cerr) > 0 ? 0 : 1;
+    if (stability) return railtwin::sim::RunStability(opt, std::cerr);
     if (scenario_path.empty()) {
-      std::cerr << "a scenario file is required (or --fig8)\n";
+      std::cerr << "a scenario file is required (or --fig8, --stability)\n";
       return 2;
     }
     auto s = railtwin::config::LoadScenarioFile(scenario_path);

@@ -18,6 +18,7 @@
 #include "railtwin/vehicle/quasi_static.h"
 #include "railtwin/vehicle/sensors.h"
 #include "railtwin/vehicle/simulator.h"
+#include "railtwin/vehicle/stability.h"
 
 namespace railtwin::sim {
 namespace {
@@ -324,15 +325,18 @@ RunSummary RunScenario(const config::Scenario& s, const RunOptions& opt, std::os
   return sum;
 }
 
-int RunFig8(const RunOptions& opt, std::ostream& log) {
-  std::filesystem::create_directories(opt.out_dir);
-  const auto p = rv::Re460();
+namespace {
+
+// One Fig. 8 sweep (both load-transfer settings) on one rail condition into `csv`: the bogie's
+// tractive effort in steps of mu_x = 0.0125 until no equilibrium exists, the last step then
+// halved three times towards the adhesion limit. Returns the converged points.
+int Fig8Sweep(const rv::VehicleParams& p, const contact::PolachParameters& rail,
+              const std::string& csv) {
   rv::CurvingCase c;
   c.radius_m = 300.0;
   c.speed_mps = 87.7 / 3.6;
   c.cant_m = rv::CantFor(p, c.radius_m, c.speed_mps, 1.0);
-  c.rail = contact::NamedParameterSet("sbb460-wet-40kmh");
-  const std::string csv = Join(opt.out_dir, "fig8.csv");
+  c.rail = rail;
   std::ofstream o(csv);
   o << "lateral_load_transfer,bogie_tractive_force_N,w1_inner_fx_N,w1_outer_fx_N,w2_inner_fx_N,"
        "w2_outer_fx_N,w1_inner_fy_N,w1_outer_fy_N,w2_inner_fy_N,w2_outer_fy_N,"
@@ -342,12 +346,19 @@ int RunFig8(const RunOptions& opt, std::ostream& log) {
   for (int llt = 0; llt < 2; ++llt) {
     c.options.lateral_load_transfer = llt == 1;
     std::vector<double> guess;
-    for (int i = 0; i <= 40; ++i) {
-      const double mu = 0.25 * i / 40.0;
+    double mu = 0.0, step = 0.0125;
+    for (int halvings = 0; halvings <= 3 && mu < 1.0;) {
       const double tq = mu * 2.0 * q * p.contact.wheel_radius_m;
       c.torque_Nm = {tq, tq, 0.0, 0.0};
       const auto r = rv::SolveCurvingEquilibrium(p, c, guess.empty() ? nullptr : &guess);
-      if (!r.converged) break;
+      if (!r.converged) {
+        if (guess.empty()) break;
+        mu -= step;
+        step *= 0.5;
+        mu += step;
+        ++halvings;
+        continue;
+      }
       ++converged;
       guess = r.state;
       const auto& w = r.diag.wheels;
@@ -359,37 +370,55 @@ int RunFig8(const RunOptions& opt, std::ostream& log) {
       o << ',' << io::FormatNumber(r.diag.steering_angle_rad[0]) << ','
         << io::FormatNumber(r.state[SI::WheelsetY(0)]) << ','
         << io::FormatNumber(r.state[SI::WheelsetY(1)]) << '\n';
+      mu += step;
     }
     o << "\n\n";  // gnuplot data blocks
   }
-  o.close();
-  log << "fig8: " << converged << " equilibria written to " << csv << "\n";
+  return converged;
+}
+
+}  // namespace
+
+int RunFig8(const RunOptions& opt, std::ostream& log) {
+  std::filesystem::create_directories(opt.out_dir);
+  const auto p = rv::Re460();
+  const std::string wet = Join(opt.out_dir, "fig8.csv");
+  const std::string dry = Join(opt.out_dir, "fig8-dry.csv");
+  const int n_wet = Fig8Sweep(p, contact::NamedParameterSet("sbb460-wet-40kmh"), wet);
+  const int n_dry = Fig8Sweep(p, contact::NamedParameterSet("dry"), dry);
+  log << "fig8: " << n_wet << " equilibria (sbb460-wet-40kmh) written to " << wet << ", " << n_dry
+      << " (dry) to " << dry << "\n";
+  const double ideal_mrad = 1e3 * p.bogie.wheelbase_m / 300.0;
   if (opt.plot) {
     const std::string gp = Join(opt.out_dir, "fig8.gp");
     std::ofstream g(gp);
-    g << "set datafile separator ','\nset terminal pngcairo size 1000,900 font ',10'\n"
+    g << "set datafile separator ','\nset terminal pngcairo size 1100,1000 font ',10'\n"
       << "set output '" << Join(opt.out_dir, "fig8.png") << "'\n"
-      << "set multiplot layout 3,2 title 'Quasi-static curving, R = 300 m, 87.7 km/h, "
-         "a_{lat} = 1.0 m/s^2, wet rail (left: equal wheel loads, right: with lateral load "
-         "transfer)'\nset grid\nset xlabel 'tractive force of the bogie [kN]'\nset key left top\n";
+      << "set multiplot layout 3,2 title 'Fig. 8: quasi-static curving, R = 300 m, 87.7 km/h, "
+         "a_{lat} = 1.0 m/s^2, bogie 1 driven (left: wet, sbb460-wet-40kmh; right: dry). "
+         "Lines: equal wheel loads, points: with lateral load transfer'\nset grid\n"
+      << "set xlabel 'tractive effort of the bogie [kN]'\nset key left top font ',8'\n";
+    const char* label[2] = {"wet", "dry"};
     for (int row = 0; row < 3; ++row) {
       for (int b = 0; b < 2; ++b) {
-        const std::string src = "'" + csv + "' index " + std::to_string(b);
-        if (row == 0) {
-          g << "set ylabel 'F_x [kN]'\nplot " << src
-            << " u ($2/1000):($3/1000) w lp pt 7 ps 0.4 t 'ws1 inner', " << src
-            << " u ($2/1000):($4/1000) w lp pt 7 ps 0.4 t 'ws1 outer', " << src
-            << " u ($2/1000):($5/1000) w lp pt 7 ps 0.4 t 'ws2 inner', " << src
-            << " u ($2/1000):($6/1000) w lp pt 7 ps 0.4 t 'ws2 outer'\n";
-        } else if (row == 1) {
-          g << "set ylabel 'F_y [kN]'\nplot " << src
-            << " u ($2/1000):($7/1000) w lp pt 7 ps 0.4 t 'ws1 inner', " << src
-            << " u ($2/1000):($8/1000) w lp pt 7 ps 0.4 t 'ws1 outer', " << src
-            << " u ($2/1000):($9/1000) w lp pt 7 ps 0.4 t 'ws2 inner', " << src
-            << " u ($2/1000):($10/1000) w lp pt 7 ps 0.4 t 'ws2 outer'\n";
+        const std::string f = "'" + (b == 0 ? wet : dry) + "'";
+        const std::string l0 = f + " index 0", l1 = f + " index 1";
+        if (row < 2) {
+          const int c0 = row == 0 ? 3 : 7;
+          g << "set ylabel '" << (row == 0 ? "longitudinal" : "lateral")
+            << " wheel-rail force [kN]'\nset title '" << label[b] << "'\nplot ";
+          const char* names[4] = {"ws 1 inner", "ws 1 outer", "ws 2 inner", "ws 2 outer"};
+          for (int k = 0; k < 4; ++k) {
+            g << l0 << " u ($2/1000):($" << c0 + k << "/1000) w l lw 2 lc " << k + 1 << " t '"
+              << names[k] << "', " << l1 << " u ($2/1000):($" << c0 + k
+              << "/1000) w p pt 7 ps 0.4 lc " << k + 1 << " notitle" << (k < 3 ? ", " : "\n");
+          }
         } else {
-          g << "set ylabel 'steering angle [mrad]'\nplot " << src
-            << " u ($2/1000):($11*1000) w lp pt 7 ps 0.4 t 'bogie 1'\n";
+          g << "set ylabel 'steering angle between wheelsets [mrad]'\nset yrange [0:*]\nplot " << l0
+            << " u ($2/1000):($11*1000) w l lw 2 t 'bogie 1, equal loads', " << l1
+            << " u ($2/1000):($11*1000) w lp pt 7 ps 0.4 t 'with load transfer', " << ideal_mrad
+            << " dt 2 lc rgb 'black' t 'radial 2a/R', " << 0.7 * ideal_mrad
+            << " dt 3 lc rgb 'gray40' t '70 % of 2a/R'\nunset yrange\n";
         }
       }
     }
@@ -397,7 +426,66 @@ int RunFig8(const RunOptions& opt, std::ostream& log) {
     g.close();
     Gnuplot(gp, log);
   }
-  return converged;
+  return n_wet + n_dry;
+}
+
+int RunStability(const RunOptions& opt, std::ostream& log) {
+  std::filesystem::create_directories(opt.out_dir);
+  const auto p = rv::Re460();
+  auto uncoupled = p;
+  uncoupled.bogie.wheelset_coupling_stiffness_Nmprad = 0.0;
+  const std::string csv = Join(opt.out_dir, "stability.csv");
+  std::ofstream o(csv);
+  o << "case,speed_mps,speed_kmh,mode,real_1ps,frequency_Hz,damping_ratio,lateral_share\n";
+  struct Case {
+    const char* name;
+    const rv::VehicleParams* params;
+    const char* rail;
+  };
+  const Case cases[] = {{"coupled-dry", &p, "dry"},
+                        {"coupled-wet", &p, "sbb460-wet-40kmh"},
+                        {"uncoupled-dry", &uncoupled, "dry"}};
+  for (int ci = 0; ci < 3; ++ci) {
+    const auto rail = contact::NamedParameterSet(cases[ci].rail);
+    for (double kmh = 10.0; kmh <= 400.0 + 1e-9; kmh += 10.0) {
+      const auto r = rv::LinearStability(*cases[ci].params, kmh / 3.6, rail);
+      int m = 0;
+      for (const auto& mode : r.modes) {
+        if (mode.lateral_share < 0.5 || mode.frequency_Hz <= 0.0) continue;
+        o << ci << ',' << io::FormatNumber(r.speed_mps) << ',' << io::FormatNumber(kmh) << ','
+          << m++ << ',' << io::FormatNumber(mode.eigenvalue.real()) << ','
+          << io::FormatNumber(mode.frequency_Hz) << ',' << io::FormatNumber(mode.damping_ratio)
+          << ',' << io::FormatNumber(mode.lateral_share) << '\n';
+      }
+    }
+    o << "\n\n";
+    const double vc = rv::CriticalSpeed(*cases[ci].params, rail, 1.0, 400.0 / 3.6, 5.0 / 3.6);
+    log << "stability: " << cases[ci].name << ": critical speed "
+        << (std::isfinite(vc) ? std::to_string(std::lround(vc * 3.6)) + " km/h" : "> 400 km/h")
+        << "\n";
+  }
+  o.close();
+  log << "stability: modes written to " << csv << "\n";
+  if (opt.plot) {
+    const std::string gp = Join(opt.out_dir, "stability.gp");
+    std::ofstream g(gp);
+    g << "set datafile separator ','\nset terminal pngcairo size 1000,800 font ',10'\n"
+      << "set output '" << Join(opt.out_dir, "stability.png") << "'\n"
+      << "set multiplot layout 2,1 title 'Re 460, linearised on straight track, conicity "
+      << p.contact.equivalent_conicity << ": damping of the lateral/yaw modes'\nset grid\n"
+      << "set xlabel 'speed [km/h]'\nset ylabel 'damping ratio [-]'\nset yrange [-0.1:0.6]\n"
+      << "set arrow from 230, graph 0 to 230, graph 1 nohead dt 2\n"
+      << "set key outside right\nplot '" << csv
+      << "' index 0 u 3:7 w p pt 7 ps 0.5 t 'coupled, dry', '' index 1 u 3:7 w p pt 6 ps 0.5 t "
+         "'coupled, wet', '' index 2 u 3:7 w p pt 2 ps 0.5 t 'without coupling, dry', 0 lc rgb "
+         "'black' notitle\n"
+      << "set ylabel 'frequency [Hz]'\nset yrange [0:15]\nplot '" << csv
+      << "' index 0 u 3:6 w p pt 7 ps 0.5 t 'coupled, dry', '' index 2 u 3:6 w p pt 2 ps 0.5 t "
+         "'without coupling, dry'\nunset multiplot\n";
+    g.close();
+    Gnuplot(gp, log);
+  }
+  return 0;
 }
 
 }  // namespace railtwin::sim

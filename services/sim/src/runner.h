@@ -44,8 +44,13 @@ struct RunSummary {
 RunSummary RunScenario(const config::Scenario& s, const RunOptions& opt, std::ostream& log);
 
 /// Seed Fig. 8 study: quasi-static curving in R = 300 m at 87.7 km/h (a_lat = 1.0 m/s^2) with
-/// rising tractive effort of one bogie; writes fig8.csv (and fig8.png with plot). Returns the
+/// rising tractive effort of one bogie up to the adhesion limit; writes fig8.csv (rail
+/// sbb460-wet-40kmh) and fig8-dry.csv (dry), same columns (and fig8.png with plot). Returns the
 /// number of converged points.
 int RunFig8(const RunOptions& opt, std::ostream& log);
+/// Running stability of the Re 460 preset: the eigenvalues of the linearised model on straight
+/// track from 10 to 400 km/h (rail dry and wet, and dry without the wheelset coupling) into
+/// stability.csv, the critical speeds on the log (and stability.png with plot). Returns 0.
+int RunStability(const RunOptions& opt, std::ostream& log);
 
 }  // namespace railtwin::sim

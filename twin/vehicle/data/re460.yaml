@@ -26,6 +26,8 @@ contact:
   poisson: 0.28                       # seed
   flangeway_clearance_m: 0.008        # estimate
   flange_stiffness_Npm: 1.0e8         # estimate (wheel-rail lateral contact stiffness)
+  flange_contact_angle_rad: 1.22      # estimate (70 deg flange of S1002 / UIC 60)
+  flange_radius_increase_m: 0.010     # estimate (flange contact radius minus tread radius)
 bogie:
   wheelbase_m: 2.9                    # estimate
   frame_mass_kg: 9000.0               # estimate (frame + motors, lateral)
@@ -33,12 +35,12 @@ bogie:
   wheelset_mass_kg: 2200.0            # estimate
   wheelset_yaw_inertia_kgm2: 1200.0   # estimate
   primary_lateral_stiffness_Npm: 4.0e6        # estimate, per axle box
-  primary_longitudinal_stiffness_Npm: 8.0e6   # estimate, per axle box (hunting above 230 km/h)
+  primary_longitudinal_stiffness_Npm: 5.0e5   # estimate, per axle box (soft: radial steering)
   primary_lateral_damping_Nspm: 2.0e4         # estimate
   primary_longitudinal_damping_Nspm: 2.0e4    # estimate
   primary_half_spacing_m: 1.0                 # estimate
   secondary_lateral_stiffness_Npm: 6.0e5      # estimate, per bogie
   secondary_lateral_damping_Nspm: 6.0e4       # estimate
   secondary_yaw_stiffness_Nmprad: 3.0e6       # estimate
-  secondary_yaw_damping_Nmsprad: 1.0e5        # estimate
-  wheelset_coupling_stiffness_Nmprad: 5.0e6   # estimate (Re 460 wheelset coupling)
+  secondary_yaw_damping_Nmsprad: 1.0e6        # estimate (yaw dampers)
+  wheelset_coupling_stiffness_Nmprad: 2.0e7   # estimate (Re 460 wheelset coupling)

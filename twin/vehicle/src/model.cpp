@@ -16,6 +16,12 @@ using SI = StateIndex;
 
 namespace {
 constexpr double kFlangeRounding_m = 5e-4;
+// Rounding of the flange contact's normal force where it enters the creep forces: at y = 0 the
+// guidance spring's rounding leaves r^2 / 4c = 8 um of "penetration" (780 N, equal and opposite
+// on the two wheels); as a creeping contact at the flange radius that would be a phantom
+// saturated force. With 0.1 mm it is 31 N.
+constexpr double kFlangeCreepRounding_m = 1e-4;
+double Soft(double u, double r) { return 0.5 * (u + std::sqrt(u * u + r * r)); }
 constexpr double kGearBlend_Nm = 200.0;
 }  // namespace
 
@@ -47,6 +53,8 @@ VehicleModel::VehicleModel(VehicleParams params, Track track, RailCondition rail
   // Under load changes the semi-axes scale with Q^(1/3) at constant a/b, so the Kalker
   // coefficients are computed once.
   coeff_ = contact::KalkerCoefficientsFor(a0_m_ / b0_m_, g.poisson);
+  flange_sin_ = std::sin(g.flange_contact_angle_rad);
+  flange_cos_ = std::cos(g.flange_contact_angle_rad);
 }
 
 contact::PreparedPatch VehicleModel::PatchFor(double load_N) const {
@@ -109,7 +117,9 @@ void VehicleModel::Derivatives(double time_s, std::span<const double> x,
   // the leading bogie and the leading axle of each bogie are unloaded in traction) + lateral
   // load transfer from the unbalanced lateral acceleration (outer wheel loaded).
   const double q0 = q0_N_;
-  std::array<contact::ContactCase, kWheels> cases;
+  // cases[0..7]: tread contacts (2k left, 2k+1 right of axle k); cases[8..15]: the flange
+  // contacts of the same wheels (two-point contact when flanging).
+  std::array<contact::ContactCase, 2 * kWheels> cases;
   const double half_wb = 0.5 * bg.wheelbase_m;
   for (int k = 0; k < kAxles; ++k) {
     double dq_axle = 0.0;
@@ -134,17 +144,37 @@ void VehicleModel::Derivatives(double time_s, std::span<const double> x,
     const double pos = s + params_.AxlePosition(k);
     const int zone = rail_.ZoneIndex(pos, time_s);
     const auto& rc = rail_.Zone(zone).params;
+    // Flange contacts (left flange at y > c, right at y < -c): normal force N from the
+    // penetration beyond the clearance, its vertical part N cos(gamma_f) taken off the tread.
+    const double c = g.flangeway_clearance_m;
+    const double nl =
+        lat ? g.flange_stiffness_Npm * Soft(y - c, kFlangeCreepRounding_m) / flange_sin_ : 0.0;
+    const double nr =
+        lat ? g.flange_stiffness_Npm * Soft(-y - c, kFlangeCreepRounding_m) / flange_sin_ : 0.0;
 
     auto& cl = cases[2 * k];
-    cl.patch = PatchFor(std::max(q0 - dq_lat + dq_axle, 0.05 * q0));
+    cl.patch = PatchFor(std::max(q0 - dq_lat + dq_axle - nl * flange_cos_, 0.05 * q0));
     cl.params = rc;
     cl.creep = {(w * rl - v + omega * b0) / vr, sy, spin};
     cl.speed_mps = vr;
     auto& cr = cases[2 * k + 1];
-    cr.patch = PatchFor(std::max(q0 + dq_lat + dq_axle, 0.05 * q0));
+    cr.patch = PatchFor(std::max(q0 + dq_lat + dq_axle - nr * flange_cos_, 0.05 * q0));
     cr.params = rc;
     cr.creep = {(w * rr - v - omega * b0) / vr, sy, -spin};
     cr.speed_mps = vr;
+    // Flange contact points: rolling radius larger by flange_radius_increase_m, lateral
+    // creepage in the inclined contact plane s_y cos(gamma_f), spin sin(gamma_f) / r0.
+    const double df = g.flange_radius_increase_m;
+    auto& fl = cases[kWheels + 2 * k];
+    fl.patch = PatchFor(std::max(nl, 1.0));
+    fl.params = rc;
+    fl.creep = {(w * (rl + df) - v + omega * b0) / vr, sy * flange_cos_, flange_sin_ / r0};
+    fl.speed_mps = vr;
+    auto& fr = cases[kWheels + 2 * k + 1];
+    fr.patch = PatchFor(std::max(nr, 1.0));
+    fr.params = rc;
+    fr.creep = {(w * (rr + df) - v - omega * b0) / vr, sy * flange_cos_, -flange_sin_ / r0};
+    fr.speed_mps = vr;
     if (diag) {
       for (int side = 0; side < 2; ++side) {
         auto& wc = diag->wheels[2 * k + side];
@@ -153,8 +183,18 @@ void VehicleModel::Derivatives(double time_s, std::span<const double> x,
       }
     }
   }
+  std::array<contact::CreepForce, 2 * kWheels> fc;
+  contact::EvaluatePolach(cases, fc);
+  // Without lateral dynamics the flange contacts carry no load (1 N placeholder): drop them.
+  if (!lat)
+    for (int w = kWheels; w < 2 * kWheels; ++w) fc[w] = {};
+  // Per wheel: tread force + flange creep force (its lateral part projected out of the
+  // inclined contact plane).
   std::array<contact::CreepForce, kWheels> f;
-  contact::EvaluatePolach(cases, f);
+  for (int w = 0; w < kWheels; ++w) {
+    f[w].fx_N = fc[w].fx_N + fc[kWheels + w].fx_N;
+    f[w].fy_N = fc[w].fy_N + fc[kWheels + w].fy_N * flange_cos_;
+  }
 
   // Longitudinal motion of the whole vehicle.
   double fx_sum = 0.0;
@@ -185,8 +225,10 @@ void VehicleModel::Derivatives(double time_s, std::span<const double> x,
                                     0.5 * (1.0 / eta - eta) * std::tanh(shaft[k] / kGearBlend_Nm));
     dx[SI::Twist(k)] = x[SI::RotorSpeed(k)] - x[SI::WheelSpeed(k)];
     dx[SI::RotorSpeed(k)] = (torque_Nm[k] - t_in) / j_rotor;
-    dx[SI::WheelSpeed(k)] =
-        (shaft[k] - rl * f[2 * k].fx_N - rr * f[2 * k + 1].fx_N) / dr.wheelset_inertia_kgm2;
+    const double df = g.flange_radius_increase_m;
+    dx[SI::WheelSpeed(k)] = (shaft[k] - rl * f[2 * k].fx_N - rr * f[2 * k + 1].fx_N -
+                             df * (fc[kWheels + 2 * k].fx_N + fc[kWheels + 2 * k + 1].fx_N)) /
+                            dr.wheelset_inertia_kgm2;
     dx[SI::WheelAngle(k)] = x[SI::WheelSpeed(k)];
   }
 
@@ -258,6 +300,11 @@ void VehicleModel::Derivatives(double time_s, std::span<const double> x,
       diag->wheels[w].creep = cases[w].creep;
       diag->wheels[w].force = f[w];
       diag->wheels[w].load_N = cases[w].patch.patch.load_N;
+      diag->flange[w].creep = cases[kWheels + w].creep;
+      diag->flange[w].force = fc[kWheels + w];
+      diag->flange[w].load_N = lat ? cases[kWheels + w].patch.patch.load_N : 0.0;
+      diag->flange[w].position_m = diag->wheels[w].position_m;
+      diag->flange[w].zone = diag->wheels[w].zone;
     }
     for (int k = 0; k < kAxles; ++k) {
       diag->shaft_torque_Nm[k] = shaft[k];

@@ -53,6 +53,13 @@ void ContactGeometry::Validate() const {
   if (poisson >= 0.5) Fail("contact.poisson", poisson, "must be < 0.5");
   Positive("contact.flangeway_clearance_m", flangeway_clearance_m);
   Positive("contact.flange_stiffness_Npm", flange_stiffness_Npm);
+  Positive("contact.flange_contact_angle_rad", flange_contact_angle_rad);
+  if (flange_contact_angle_rad > 1.5)
+    Fail("contact.flange_contact_angle_rad", flange_contact_angle_rad, "must be <= 1.5");
+  NonNegative("contact.flange_radius_increase_m", flange_radius_increase_m);
+  if (flange_radius_increase_m > 0.1 * wheel_radius_m)
+    Fail("contact.flange_radius_increase_m", flange_radius_increase_m,
+         "must be <= 0.1 * contact.wheel_radius_m");
 }
 
 void BogieParams::Validate() const {

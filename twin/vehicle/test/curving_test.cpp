@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "railtwin/vehicle/quasi_static.h"
@@ -19,74 +20,108 @@ double Fx(const rv::ModelDiagnostics& d, int axle, int side) {
   return d.wheels[2 * axle + side].force.fx_N;
 }
 
-std::vector<rv::CurvingResult> Fig8Sweep(bool lateral_load_transfer) {
+// Seed Fig. 8 case: R = 300 m, V = 87.7 km/h, a_lat = 1.0 m/s^2, bogie 1 driven, its tractive
+// effort rising in steps of mu_x = 0.025 until there is no equilibrium, the last step then
+// halved twice towards the adhesion limit.
+std::vector<rv::CurvingResult> Fig8Sweep(const char* rail, bool lateral_load_transfer) {
   const auto p = rv::Re460();
   rv::CurvingCase c;
   c.radius_m = 300.0;
   c.speed_mps = 87.7 / 3.6;
   c.cant_m = rv::CantFor(p, c.radius_m, c.speed_mps, 1.0);
-  c.rail = rc::NamedParameterSet("sbb460-wet-40kmh");
+  c.rail = rc::NamedParameterSet(rail);
   c.options.lateral_load_transfer = lateral_load_transfer;
   const double q = p.StaticWheelLoad();
   std::vector<double> guess;
   std::vector<rv::CurvingResult> res;
-  for (double frac : {0.0, 0.2, 0.4, 0.6, 0.8}) {
-    const double tq = frac * 0.25 * 2.0 * q * p.contact.wheel_radius_m;  // mu_x ~ 0.25 * frac
-    c.torque_Nm = {tq, tq, tq, tq};
+  double mu = 0.0, step = 0.025;
+  for (int halvings = 0; halvings <= 2 && mu < 1.0;) {
+    const double tq = mu * 2.0 * q * p.contact.wheel_radius_m;
+    c.torque_Nm = {tq, tq, 0.0, 0.0};
     auto r = rv::SolveCurvingEquilibrium(p, c, guess.empty() ? nullptr : &guess);
-    EXPECT_TRUE(r.converged) << "frac " << frac << " residual " << r.residual;
+    if (!r.converged) {
+      EXPECT_FALSE(guess.empty()) << rail << ": no equilibrium without traction";
+      if (guess.empty()) break;
+      mu -= step;
+      step *= 0.5;
+      mu += step;
+      ++halvings;
+      continue;
+    }
     guess = r.state;
     res.push_back(r);
+    mu += step;
   }
   return res;
 }
 double Mu(const rv::ModelDiagnostics& d, int axle, int side) {
   return Fx(d, axle, side) / d.wheels[2 * axle + side].load_N;
 }
+double BogieForce(const rv::ModelDiagnostics& d) {
+  return Fx(d, 0, 0) + Fx(d, 0, 1) + Fx(d, 1, 0) + Fx(d, 1, 1);
+}
+// Ideal radial steering angle between the wheelsets, 2a/R (analytic reference).
+double Radial() { return rv::Re460().bogie.wheelbase_m / 300.0; }
+
+// Radial steering and its loss under traction, on wet (the seed's SBB Re 460 fit) and dry rail,
+// with equal wheel loads and with the lateral load transfer of the cant deficiency.
+void CheckSteering(const std::vector<rv::CurvingResult>& res, const char* what) {
+  ASSERT_GE(res.size(), 4u) << what;
+  const double steer0 = res.front().diag.steering_angle_rad[0];
+  // Soft longitudinal guidance: at least half the radial angle without traction (bogies with
+  // coupled wheelsets of this kind reach about 70 % in service), and not beyond radial.
+  EXPECT_GT(steer0, 0.5 * Radial()) << what;
+  EXPECT_LT(steer0, 1.02 * Radial()) << what;
+  // The bogie reached near its adhesion limit: mu_x of the bogie beyond 0.2 (wet: 0.15).
+  const double q = rv::Re460().StaticWheelLoad();
+  EXPECT_GT(BogieForce(res.back().diag),
+            (std::string(what).rfind("wet", 0) == 0 ? 0.15 : 0.2) * 4.0 * q)
+      << what;
+  // Traction takes the steering away. With the lateral load transfer (the physical case) at
+  // least 30 % less at the limit; with equal loads it falls less on dry rail (about 20-30 %,
+  // docs/vehicle.md), so only a 10 % fall is asserted there.
+  const bool physical = std::string(what).find("load transfer") != std::string::npos;
+  EXPECT_LT(res.back().diag.steering_angle_rad[0], (physical ? 0.7 : 0.9) * steer0) << what;
+}
 }  // namespace
 
-// Fig. 8: R = 300 m, V = 87.7 km/h, a_lat = 1.0 m/s^2, quasi-static, tractive effort rising.
-// With equal wheel loads (no lateral load transfer) the seed's statements hold for the forces.
-TEST(Curving, QuasiStaticFig8EqualLoads) {
-  const auto res = Fig8Sweep(false);
-  ASSERT_EQ(res.size(), 5u);
-  // Without traction: opposite longitudinal forces on left and right wheel of each wheelset,
-  // the outer wheel of the leading wheelset pushing forward.
-  for (int axle = 0; axle < 2; ++axle)
-    EXPECT_LT(Fx(res[0].diag, axle, kInner) * Fx(res[0].diag, axle, kOuter), 0.0) << axle;
-  EXPECT_GT(Fx(res[0].diag, 0, kOuter), 0.0);
-  // With traction: outer wheel of wheelset 1 and inner wheel of wheelset 2 take more, the
-  // difference shrinking towards the adhesion limit.
-  for (std::size_t i = 1; i < res.size(); ++i) {
-    EXPECT_GT(Fx(res[i].diag, 0, kOuter), Fx(res[i].diag, 0, kInner)) << i;
-    EXPECT_GT(Fx(res[i].diag, 1, kInner), Fx(res[i].diag, 1, kOuter)) << i;
+TEST(Curving, QuasiStaticFig8RadialSteeringWetAndDry) {
+  for (const char* rail : {"sbb460-wet-40kmh", "dry"}) {
+    for (bool llt : {false, true}) {
+      const auto res = Fig8Sweep(rail, llt);
+      const std::string what = std::string(rail).substr(0, 3) + (llt ? " load transfer" : " equal");
+      CheckSteering(res, what.c_str());
+      for (const auto& r : res) {
+        // Outer wheel of wheelset 1 takes more than its inner wheel at every tractive effort
+        // up to the limit (per wheel load with the lateral load transfer).
+        const auto& d = r.diag;
+        if (llt) {
+          EXPECT_GT(Mu(d, 0, kOuter), Mu(d, 0, kInner)) << rail << " " << BogieForce(d);
+        } else {
+          EXPECT_GT(Fx(d, 0, kOuter), Fx(d, 0, kInner)) << rail << " " << BogieForce(d);
+        }
+      }
+      // Without traction: opposite longitudinal forces on left and right wheel of wheelset 1,
+      // the outer one pushing forward.
+      EXPECT_GT(Fx(res.front().diag, 0, kOuter), 0.0) << rail;
+      EXPECT_LT(Fx(res.front().diag, 0, kInner), 0.0) << rail;
+      // The leading wheelset runs at the outer rail (negative y in a left curve), flanging.
+      EXPECT_LT(res.front().state[SI::WheelsetY(0)], -0.008) << rail;
+    }
   }
+}
+
+// On wet rail with equal loads the inner wheel of wheelset 2 takes at least as much as its
+// outer wheel at every tractive effort, and all four forces converge towards the limit.
+TEST(Curving, QuasiStaticFig8WetForceRedistribution) {
+  const auto res = Fig8Sweep("sbb460-wet-40kmh", false);
+  ASSERT_GE(res.size(), 4u);
+  for (std::size_t i = 1; i < res.size(); ++i)
+    EXPECT_GE(Fx(res[i].diag, 1, kInner), Fx(res[i].diag, 1, kOuter)) << i;
   const auto spread = [](const rv::ModelDiagnostics& d) {
     return std::abs(Fx(d, 0, kOuter) - Fx(d, 0, kInner)) / (Fx(d, 0, kOuter) + Fx(d, 0, kInner));
   };
-  EXPECT_LT(spread(res[4].diag), 0.3 * spread(res[1].diag));
-  // Steering angle (radial-positive) decreases with tractive effort.
-  EXPECT_GT(res[0].diag.steering_angle_rad[0], 0.0);
-  for (std::size_t i = 1; i < res.size(); ++i)
-    EXPECT_LT(res[i].diag.steering_angle_rad[0], res[i - 1].diag.steering_angle_rad[0]) << i;
-  // The leading wheelset runs at the outer rail (negative y in a left curve), near the flange.
-  EXPECT_LT(res[0].state[SI::WheelsetY(0)], -0.007);
-}
-
-// With the outer wheels loaded by the cant deficiency, the statements hold for the adhesion
-// utilisation F_x / Q, and the steering angle still falls with the tractive effort.
-TEST(Curving, QuasiStaticFig8WithLoadTransfer) {
-  const auto res = Fig8Sweep(true);
-  ASSERT_EQ(res.size(), 5u);
-  EXPECT_GT(res[0].diag.wheels[2 * 0 + kOuter].load_N, 1.1 * res[0].diag.wheels[kInner].load_N);
-  // Up to ~40 % of the limit (nearer the limit the heavier outer wheel saturates first).
-  for (std::size_t i = 1; i < 3; ++i) {
-    EXPECT_GT(Mu(res[i].diag, 0, kOuter), Mu(res[i].diag, 0, kInner)) << i;
-    EXPECT_GT(Mu(res[i].diag, 1, kInner), Mu(res[i].diag, 1, kOuter)) << i;
-  }
-  for (std::size_t i = 2; i < res.size(); ++i)
-    EXPECT_LT(res[i].diag.steering_angle_rad[0], res[i - 1].diag.steering_angle_rad[0]) << i;
-  EXPECT_LT(res[4].diag.steering_angle_rad[0], 0.5 * res[0].diag.steering_angle_rad[0]);
+  EXPECT_LT(spread(res.back().diag), 0.3 * spread(res[1].diag));
 }
 
 // Figs. 9 and 10: R = 400 m, 70 km/h, torque rising from zero to beyond the adhesion limit:

@@ -74,7 +74,14 @@ struct WheelContact {
 
 /// Everything the equations computed at one state (truth output).
 struct ModelDiagnostics {
-  std::array<WheelContact, kWheels> wheels{};  ///< 2k: left, 2k+1: right of axle k
+  /// Tread contacts, 2k: left, 2k+1: right of axle k. force is the wheel's total creep force
+  /// (tread + flange contact; the flange's lateral creep force projected on the track plane);
+  /// creep and load_N are the tread contact's.
+  std::array<WheelContact, kWheels> wheels{};
+  /// Flange contacts of the same wheels (two-point contact): load_N is the flange normal force
+  /// N (0 when not flanging, up to the 31 N rounding), force the flange's own creep force in
+  /// its contact plane.
+  std::array<WheelContact, kWheels> flange{};
   std::array<double, kAxles> shaft_torque_Nm{};
   std::array<double, kAxles> applied_torque_Nm{};
   std::array<double, VehicleParams::kBogies> steering_angle_rad{};  ///< radial-positive
@@ -120,6 +127,7 @@ class VehicleModel {
   double q0_N_ = 0.0;
   double a0_m_ = 0.0, b0_m_ = 0.0;  // Hertz semi-axes at the static load
   contact::KalkerCoefficients coeff_{};
+  double flange_sin_ = 0.0, flange_cos_ = 1.0;  // of the flange contact angle
 };
 
 }  // namespace railtwin::vehicle

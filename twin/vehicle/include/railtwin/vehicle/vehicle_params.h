@@ -38,6 +38,13 @@ struct ContactGeometry {
   double poisson = 0.28;                 ///< nu [-], in [0, 0.5)
   double flangeway_clearance_m = 0.008;  ///< lateral play before flange contact [m], > 0
   double flange_stiffness_Npm = 1.0e8;   ///< lateral stiffness beyond the clearance [N/m], > 0
+  /// Two-point contact at the flange (docs/vehicle.md, "Flange contact"): contact angle of the
+  /// flange contact [rad], in (0, 1.5]; its normal force N has the lateral component
+  /// N sin(angle) (the flange spring force) and carries N cos(angle) of the wheel load.
+  double flange_contact_angle_rad = 1.22;
+  /// Rolling radius of the flange contact point minus the tread's [m], >= 0: the flange
+  /// contact creeps longitudinally by about this over r0 and steers the flanging wheelset.
+  double flange_radius_increase_m = 0.010;
   void Validate() const;
 };
 
@@ -49,18 +56,18 @@ struct BogieParams {
   double wheelset_mass_kg = 2200.0;              ///< wheelset mass (lateral dynamics) [kg], > 0
   double wheelset_yaw_inertia_kgm2 = 1200.0;     ///< wheelset yaw inertia [kg m^2], > 0
   double primary_lateral_stiffness_Npm = 4.0e6;  ///< per axle box, lateral [N/m], > 0
-  double primary_longitudinal_stiffness_Npm = 8.0e6;  ///< per axle box, longitudinal [N/m]
+  double primary_longitudinal_stiffness_Npm = 5.0e5;  ///< per axle box, longitudinal [N/m]
   double primary_lateral_damping_Nspm = 2.0e4;        ///< per axle box [N s/m], >= 0
   double primary_longitudinal_damping_Nspm = 2.0e4;   ///< per axle box [N s/m], >= 0
   double primary_half_spacing_m = 1.0;  ///< lateral distance of the axle boxes from centre [m]
   double secondary_lateral_stiffness_Npm = 6.0e5;  ///< bogie-body, per bogie [N/m], > 0
   double secondary_lateral_damping_Nspm = 6.0e4;   ///< per bogie [N s/m], >= 0
   double secondary_yaw_stiffness_Nmprad = 3.0e6;   ///< bogie-body yaw [N m/rad], >= 0
-  double secondary_yaw_damping_Nmsprad = 1.0e5;    ///< bogie-body yaw damping [N m s/rad], >= 0
+  double secondary_yaw_damping_Nmsprad = 1.0e6;    ///< bogie-body yaw damping [N m s/rad], >= 0
   /// SBB Re 460 wheelset coupling (torsion shaft on the frame): couples the yaw of the two
   /// wheelsets relative to the frame so that opposite (radial) yaw is free and equal yaw is
   /// resisted. 0 disables it [N m/rad], >= 0.
-  double wheelset_coupling_stiffness_Nmprad = 5.0e6;
+  double wheelset_coupling_stiffness_Nmprad = 2.0e7;
   void Validate() const;
 };
 
