@@ -329,7 +329,7 @@ namespace {
 
 // One Fig. 8 sweep (both load-transfer settings) on one rail condition into `csv`: the bogie's
 // tractive effort in steps of mu_x = 0.0125 until no equilibrium exists, the last step then
-// halved three times towards the adhesion limit. Returns the converged points.
+// halved four times towards the adhesion limit. Returns the converged points.
 int Fig8Sweep(const rv::VehicleParams& p, const contact::PolachParameters& rail,
               const std::string& csv) {
   rv::CurvingCase c;
@@ -347,7 +347,7 @@ int Fig8Sweep(const rv::VehicleParams& p, const contact::PolachParameters& rail,
     c.options.lateral_load_transfer = llt == 1;
     std::vector<double> guess;
     double mu = 0.0, step = 0.0125;
-    for (int halvings = 0; halvings <= 3 && mu < 1.0;) {
+    for (int halvings = 0; halvings <= 4 && mu < 1.0;) {
       const double tq = mu * 2.0 * q * p.contact.wheel_radius_m;
       c.torque_Nm = {tq, tq, 0.0, 0.0};
       const auto r = rv::SolveCurvingEquilibrium(p, c, guess.empty() ? nullptr : &guess);
@@ -394,11 +394,11 @@ int RunFig8(const RunOptions& opt, std::ostream& log) {
     std::ofstream g(gp);
     g << "set datafile separator ','\nset terminal pngcairo size 1100,1000 font ',10'\n"
       << "set output '" << Join(opt.out_dir, "fig8.png") << "'\n"
-      << "set multiplot layout 3,2 title 'Fig. 8: quasi-static curving, R = 300 m, 87.7 km/h, "
-         "a_{lat} = 1.0 m/s^2, bogie 1 driven (left: wet, sbb460-wet-40kmh; right: dry). "
-         "Lines: equal wheel loads, points: with lateral load transfer'\nset grid\n"
+      << "set multiplot layout 3,2 title 'Fig. 8: R = 300 m, 87.7 km/h, a_{lat} = 1.0 m/s^2, "
+         "bogie 1 driven; lines: equal wheel loads, points: with lateral load transfer'\n"
+         "set grid\n"
       << "set xlabel 'tractive effort of the bogie [kN]'\nset key left top font ',8'\n";
-    const char* label[2] = {"wet", "dry"};
+    const char* label[2] = {"wet rail (sbb460-wet-40kmh)", "dry rail"};
     for (int row = 0; row < 3; ++row) {
       for (int b = 0; b < 2; ++b) {
         const std::string f = "'" + (b == 0 ? wet : dry) + "'";
@@ -414,8 +414,9 @@ int RunFig8(const RunOptions& opt, std::ostream& log) {
               << "/1000) w p pt 7 ps 0.4 lc " << k + 1 << " notitle" << (k < 3 ? ", " : "\n");
           }
         } else {
-          g << "set ylabel 'steering angle between wheelsets [mrad]'\nset yrange [0:*]\nplot " << l0
-            << " u ($2/1000):($11*1000) w l lw 2 t 'bogie 1, equal loads', " << l1
+          g << "set title '" << label[b]
+            << "'\nset ylabel 'steering angle between wheelsets [mrad]'\nset yrange [0:*]\nplot "
+            << l0 << " u ($2/1000):($11*1000) w l lw 2 t 'bogie 1, equal loads', " << l1
             << " u ($2/1000):($11*1000) w lp pt 7 ps 0.4 t 'with load transfer', " << ideal_mrad
             << " dt 2 lc rgb 'black' t 'radial 2a/R', " << 0.7 * ideal_mrad
             << " dt 3 lc rgb 'gray40' t '70 % of 2a/R'\nunset yrange\n";

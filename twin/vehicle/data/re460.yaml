@@ -36,11 +36,11 @@ bogie:
   wheelset_yaw_inertia_kgm2: 1200.0   # estimate
   primary_lateral_stiffness_Npm: 4.0e6        # estimate, per axle box
   primary_longitudinal_stiffness_Npm: 5.0e5   # estimate, per axle box (soft: radial steering)
-  primary_lateral_damping_Nspm: 2.0e4         # estimate
+  primary_lateral_damping_Nspm: 5.0e4         # estimate
   primary_longitudinal_damping_Nspm: 2.0e4    # estimate
   primary_half_spacing_m: 1.0                 # estimate
   secondary_lateral_stiffness_Npm: 6.0e5      # estimate, per bogie
   secondary_lateral_damping_Nspm: 6.0e4       # estimate
   secondary_yaw_stiffness_Nmprad: 3.0e6       # estimate
-  secondary_yaw_damping_Nmsprad: 1.0e6        # estimate (yaw dampers)
+  secondary_yaw_damping_Nmsprad: 2.0e6        # estimate (two yaw dampers)
   wheelset_coupling_stiffness_Nmprad: 2.0e7   # estimate (Re 460 wheelset coupling)

@@ -16,12 +16,17 @@ using SI = StateIndex;
 
 namespace {
 constexpr double kFlangeRounding_m = 5e-4;
-// Rounding of the flange contact's normal force where it enters the creep forces: at y = 0 the
-// guidance spring's rounding leaves r^2 / 4c = 8 um of "penetration" (780 N, equal and opposite
-// on the two wheels); as a creeping contact at the flange radius that would be a phantom
-// saturated force. With 0.1 mm it is 31 N.
+// Onset of the flange contact's normal force where it enters the creep forces: penetration
+// u = |y| - c blended as (u + r)^2 / 4r over |u| < r (continuous slope), exactly zero below
+// -r. The guidance spring's smooth rounding leaves 8 um of "penetration" at y = 0 (780 N,
+// equal and opposite); as a creeping contact at the flange radius that would be a phantom
+// saturated force, and an exact zero lets the flange contacts be skipped when not flanging.
 constexpr double kFlangeCreepRounding_m = 1e-4;
-double Soft(double u, double r) { return 0.5 * (u + std::sqrt(u * u + r * r)); }
+double Onset(double u, double r) {
+  if (u <= -r) return 0.0;
+  if (u >= r) return u;
+  return (u + r) * (u + r) / (4.0 * r);
+}
 constexpr double kGearBlend_Nm = 200.0;
 }  // namespace
 
@@ -117,9 +122,13 @@ void VehicleModel::Derivatives(double time_s, std::span<const double> x,
   // the leading bogie and the leading axle of each bogie are unloaded in traction) + lateral
   // load transfer from the unbalanced lateral acceleration (outer wheel loaded).
   const double q0 = q0_N_;
-  // cases[0..7]: tread contacts (2k left, 2k+1 right of axle k); cases[8..15]: the flange
-  // contacts of the same wheels (two-point contact when flanging).
+  // cases[0..7]: tread contacts (2k left, 2k+1 right of axle k), then the flange contacts in
+  // touch (two-point contact when flanging).
   std::array<contact::ContactCase, 2 * kWheels> cases;
+  std::array<double, kWheels> flange_load{};  // flange normal forces N [N]
+  // cases[8 + i], i < n_flange: the flange contacts in touch, of wheel flange_wheel[i].
+  std::array<int, kWheels> flange_wheel{};
+  int n_flange = 0;
   const double half_wb = 0.5 * bg.wheelbase_m;
   for (int k = 0; k < kAxles; ++k) {
     double dq_axle = 0.0;
@@ -148,9 +157,9 @@ void VehicleModel::Derivatives(double time_s, std::span<const double> x,
     // penetration beyond the clearance, its vertical part N cos(gamma_f) taken off the tread.
     const double c = g.flangeway_clearance_m;
     const double nl =
-        lat ? g.flange_stiffness_Npm * Soft(y - c, kFlangeCreepRounding_m) / flange_sin_ : 0.0;
+        lat ? g.flange_stiffness_Npm * Onset(y - c, kFlangeCreepRounding_m) / flange_sin_ : 0.0;
     const double nr =
-        lat ? g.flange_stiffness_Npm * Soft(-y - c, kFlangeCreepRounding_m) / flange_sin_ : 0.0;
+        lat ? g.flange_stiffness_Npm * Onset(-y - c, kFlangeCreepRounding_m) / flange_sin_ : 0.0;
 
     auto& cl = cases[2 * k];
     cl.patch = PatchFor(std::max(q0 - dq_lat + dq_axle - nl * flange_cos_, 0.05 * q0));
@@ -165,16 +174,24 @@ void VehicleModel::Derivatives(double time_s, std::span<const double> x,
     // Flange contact points: rolling radius larger by flange_radius_increase_m, lateral
     // creepage in the inclined contact plane s_y cos(gamma_f), spin sin(gamma_f) / r0.
     const double df = g.flange_radius_increase_m;
-    auto& fl = cases[kWheels + 2 * k];
-    fl.patch = PatchFor(std::max(nl, 1.0));
-    fl.params = rc;
-    fl.creep = {(w * (rl + df) - v + omega * b0) / vr, sy * flange_cos_, flange_sin_ / r0};
-    fl.speed_mps = vr;
-    auto& fr = cases[kWheels + 2 * k + 1];
-    fr.patch = PatchFor(std::max(nr, 1.0));
-    fr.params = rc;
-    fr.creep = {(w * (rr + df) - v - omega * b0) / vr, sy * flange_cos_, -flange_sin_ / r0};
-    fr.speed_mps = vr;
+    flange_load[2 * k] = nl;
+    flange_load[2 * k + 1] = nr;
+    if (nl > 0.0) {
+      flange_wheel[n_flange] = 2 * k;
+      auto& fl = cases[kWheels + n_flange++];
+      fl.patch = PatchFor(nl);
+      fl.params = rc;
+      fl.creep = {(w * (rl + df) - v + omega * b0) / vr, sy * flange_cos_, flange_sin_ / r0};
+      fl.speed_mps = vr;
+    }
+    if (nr > 0.0) {
+      flange_wheel[n_flange] = 2 * k + 1;
+      auto& fr = cases[kWheels + n_flange++];
+      fr.patch = PatchFor(nr);
+      fr.params = rc;
+      fr.creep = {(w * (rr + df) - v - omega * b0) / vr, sy * flange_cos_, -flange_sin_ / r0};
+      fr.speed_mps = vr;
+    }
     if (diag) {
       for (int side = 0; side < 2; ++side) {
         auto& wc = diag->wheels[2 * k + side];
@@ -184,10 +201,13 @@ void VehicleModel::Derivatives(double time_s, std::span<const double> x,
     }
   }
   std::array<contact::CreepForce, 2 * kWheels> fc;
-  contact::EvaluatePolach(cases, fc);
-  // Without lateral dynamics the flange contacts carry no load (1 N placeholder): drop them.
-  if (!lat)
-    for (int w = kWheels; w < 2 * kWheels; ++w) fc[w] = {};
+  // Tread contacts and the flange contacts in touch, in one batch.
+  std::array<contact::CreepForce, 2 * kWheels> fa;
+  const auto n_cases = static_cast<std::size_t>(kWheels + n_flange);
+  contact::EvaluatePolach(std::span(cases.data(), n_cases), std::span(fa.data(), n_cases));
+  fc.fill({});
+  for (int w = 0; w < kWheels; ++w) fc[w] = fa[w];
+  for (int i = 0; i < n_flange; ++i) fc[kWheels + flange_wheel[i]] = fa[kWheels + i];
   // Per wheel: tread force + flange creep force (its lateral part projected out of the
   // inclined contact plane).
   std::array<contact::CreepForce, kWheels> f;
@@ -296,13 +316,15 @@ void VehicleModel::Derivatives(double time_s, std::span<const double> x,
   }
 
   if (diag) {
+    for (auto& fw : diag->flange) fw.creep = {};
+    for (int i = 0; i < n_flange; ++i)
+      diag->flange[flange_wheel[i]].creep = cases[kWheels + i].creep;
     for (int w = 0; w < kWheels; ++w) {
       diag->wheels[w].creep = cases[w].creep;
       diag->wheels[w].force = f[w];
       diag->wheels[w].load_N = cases[w].patch.patch.load_N;
-      diag->flange[w].creep = cases[kWheels + w].creep;
       diag->flange[w].force = fc[kWheels + w];
-      diag->flange[w].load_N = lat ? cases[kWheels + w].patch.patch.load_N : 0.0;
+      diag->flange[w].load_N = flange_load[w];
       diag->flange[w].position_m = diag->wheels[w].position_m;
       diag->flange[w].zone = diag->wheels[w].zone;
     }

@@ -22,7 +22,7 @@ double Fx(const rv::ModelDiagnostics& d, int axle, int side) {
 
 // Seed Fig. 8 case: R = 300 m, V = 87.7 km/h, a_lat = 1.0 m/s^2, bogie 1 driven, its tractive
 // effort rising in steps of mu_x = 0.025 until there is no equilibrium, the last step then
-// halved twice towards the adhesion limit.
+// halved four times towards the adhesion limit (to within mu_x = 0.0016 of it).
 std::vector<rv::CurvingResult> Fig8Sweep(const char* rail, bool lateral_load_transfer) {
   const auto p = rv::Re460();
   rv::CurvingCase c;
@@ -35,7 +35,7 @@ std::vector<rv::CurvingResult> Fig8Sweep(const char* rail, bool lateral_load_tra
   std::vector<double> guess;
   std::vector<rv::CurvingResult> res;
   double mu = 0.0, step = 0.025;
-  for (int halvings = 0; halvings <= 2 && mu < 1.0;) {
+  for (int halvings = 0; halvings <= 4 && mu < 1.0;) {
     const double tq = mu * 2.0 * q * p.contact.wheel_radius_m;
     c.torque_Nm = {tq, tq, 0.0, 0.0};
     auto r = rv::SolveCurvingEquilibrium(p, c, guess.empty() ? nullptr : &guess);

@@ -140,9 +140,8 @@ TEST(Straight, MomentumAndEnergyBalanceClose) {
   EXPECT_NEAR(work, de + dissipated, 2e-4 * work);
 }
 
-// Torque ramp to twice the adhesion limit on wet rail: the longitudinal force of every wheel's
-// tread contact stays below the available adhesion mu_max Q, and reaches it. The centred
-// wheelsets have no flange contact (its creep force only the rounding's few newtons).
+// Torque ramp to twice the adhesion limit on wet rail: the longitudinal force of every wheel
+// stays below the available adhesion mu_max Q, and reaches it.
 TEST(Straight, TractiveForceNeverExceedsAvailableAdhesion) {
   rv::ModelOptions opt;
   auto model = StraightModel(rc::NamedParameterSet("wet"), rv::Re460(), opt);
@@ -156,11 +155,9 @@ TEST(Straight, TractiveForceNeverExceedsAvailableAdhesion) {
   for (int i = 0; i < 100; ++i) {
     ASSERT_TRUE(sim.Advance(ramp, 0.05).ok);
     const auto d = sim.Diagnose();
-    for (std::size_t k = 0; k < d.wheels.size(); ++k) {
-      const auto& w = d.wheels[k];
+    for (const auto& w : d.wheels) {
       const auto opt_mu = model.AvailableAdhesion(w, sim.State()[SI::kSpeed]);
-      EXPECT_LT(std::abs(d.flange[k].force.fx_N), 20.0) << "t = " << sim.Time();
-      const double ratio = (w.force.fx_N - d.flange[k].force.fx_N) / (opt_mu.mu_max * w.load_N);
+      const double ratio = w.force.fx_N / (opt_mu.mu_max * w.load_N);
       EXPECT_LE(ratio, 1.0 + 1e-6) << "t = " << sim.Time();
       peak_ratio = std::max(peak_ratio, ratio);
     }

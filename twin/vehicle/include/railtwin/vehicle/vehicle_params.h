@@ -57,13 +57,13 @@ struct BogieParams {
   double wheelset_yaw_inertia_kgm2 = 1200.0;     ///< wheelset yaw inertia [kg m^2], > 0
   double primary_lateral_stiffness_Npm = 4.0e6;  ///< per axle box, lateral [N/m], > 0
   double primary_longitudinal_stiffness_Npm = 5.0e5;  ///< per axle box, longitudinal [N/m]
-  double primary_lateral_damping_Nspm = 2.0e4;        ///< per axle box [N s/m], >= 0
+  double primary_lateral_damping_Nspm = 5.0e4;        ///< per axle box [N s/m], >= 0
   double primary_longitudinal_damping_Nspm = 2.0e4;   ///< per axle box [N s/m], >= 0
   double primary_half_spacing_m = 1.0;  ///< lateral distance of the axle boxes from centre [m]
   double secondary_lateral_stiffness_Npm = 6.0e5;  ///< bogie-body, per bogie [N/m], > 0
   double secondary_lateral_damping_Nspm = 6.0e4;   ///< per bogie [N s/m], >= 0
   double secondary_yaw_stiffness_Nmprad = 3.0e6;   ///< bogie-body yaw [N m/rad], >= 0
-  double secondary_yaw_damping_Nmsprad = 1.0e6;    ///< bogie-body yaw damping [N m s/rad], >= 0
+  double secondary_yaw_damping_Nmsprad = 2.0e6;    ///< bogie-body yaw damping [N m s/rad], >= 0
   /// SBB Re 460 wheelset coupling (torsion shaft on the frame): couples the yaw of the two
   /// wheelsets relative to the frame so that opposite (radial) yaw is free and equal yaw is
   /// resisted. 0 disables it [N m/rad], >= 0.
