@@ -46,6 +46,7 @@ case $mode in
     configure_and_build
     outdir=${2:-$here/out/demo}
     "$here/deploy/demo.sh" "$build" "$outdir/contact"
+    "$here/deploy/vehicle-demo.sh" "$build" "$outdir/vehicle"
     if [[ -x $build/services/vehicle/railtwin-vehicle ]]; then
       "$here/deploy/twin-demo.sh" "$build" "$outdir/twin"
       "$here/deploy/fig11-demo.sh" "$build" "$outdir/fig11"

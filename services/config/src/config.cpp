@@ -361,6 +361,13 @@ ControllerSpec ReadController(const YAML::Node& node, const std::string& path) {
 
 }  // namespace
 
+vehicle::ContactModelKind ParseContactModel(const std::string& name, const std::string& where) {
+  if (name == "polach") return rv::ContactModelKind::kPolach;
+  if (name == "fastsim") return rv::ContactModelKind::kFastsim;
+  if (name == "linear") return rv::ContactModelKind::kLinear;
+  Fail(where, "must be polach, fastsim or linear, got '" + name + "'");
+}
+
 double TorqueProfile::At(double time_s) const {
   if (points.empty()) return 0.0;
   if (time_s <= points.front().first) return points.front().second;
@@ -528,6 +535,13 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& base_dir
     o.Get("roeckl_curve_resistance", s.model.roeckl_curve_resistance);
     o.Get("running_resistance", s.model.running_resistance);
     o.Get("min_speed_mps", s.model.min_speed_mps);
+    if (o.Has("contact_model")) {
+      std::string name;
+      o.Get("contact_model", name);
+      s.model.contact_model = ParseContactModel(name, o.Path("contact_model"));
+    }
+    o.Get("fastsim_nx", s.model.fastsim.nx);
+    o.Get("fastsim_ny", s.model.fastsim.ny);
     o.CheckUnknown();
   }
   if (m.Has("solver")) {

@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
   bool quiet = false;
   bool fig8 = false;
   bool stability = false;
+  bool fig1 = false;
+  std::string contact_model;
   app.add_option("scenario", scenario_path, "scenario YAML (deploy/scenarios/*.yaml)");
   app.add_option("-o,--out-dir", opt.out_dir, "directory for CSV and plots");
   app.add_option("--duration", duration, "override the scenario duration [s]");
@@ -24,17 +26,30 @@ int main(int argc, char** argv) {
   app.add_flag("--fig8", fig8, "quasi-static curving study of the seed's Fig. 8 instead");
   app.add_flag("--stability", stability,
                "eigenvalues of the linearised Re 460 vs speed (hunting) instead");
+  app.add_flag("--fig1", fig1, "the seed's Fig. 1: lateral forces in R = 300 m, Polach vs FASTSIM");
+  app.add_option("--contact-model", contact_model,
+                 "creep-force model of the scenario run: polach, fastsim or linear "
+                 "(overrides model.contact_model)");
+  app.add_option("--fastsim-nx", opt.fastsim.nx, "FASTSIM elements along x per strip")
+      ->check(CLI::Range(1, 2000));
+  app.add_option("--fastsim-ny", opt.fastsim.ny, "FASTSIM strips across y")
+      ->check(CLI::Range(1, 2000));
   CLI11_PARSE(app, argc, argv);
   opt.progress = !quiet;
   try {
     if (fig8) return railtwin::sim::RunFig8(opt, std::cerr) > 0 ? 0 : 1;
     if (stability) return railtwin::sim::RunStability(opt, std::cerr);
+    if (fig1) return railtwin::sim::RunFig1(opt, std::cerr) > 0 ? 0 : 1;
     if (scenario_path.empty()) {
       std::cerr << "a scenario file is required (or --fig8, --stability)\n";
       return 2;
     }
     auto s = railtwin::config::LoadScenarioFile(scenario_path);
     if (duration > 0.0) s.duration_s = duration;
+    if (!contact_model.empty()) {
+      s.model.contact_model = railtwin::config::ParseContactModel(contact_model, "--contact-model");
+      s.model.fastsim = opt.fastsim;
+    }
     const auto r = railtwin::sim::RunScenario(s, opt, std::cerr);
     std::cerr << std::defaultfloat << std::setprecision(4) << "simulated " << r.simulated_s
               << " s in " << r.wall_s << " s wall: " << r.realtime_factor

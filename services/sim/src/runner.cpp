@@ -430,6 +430,83 @@ int RunFig8(const RunOptions& opt, std::ostream& log) {
   return n_wet + n_dry;
 }
 
+int RunFig1(const RunOptions& opt, std::ostream& log) {
+  std::filesystem::create_directories(opt.out_dir);
+  const auto p = rv::Re460();
+  const std::string csv = Join(opt.out_dir, "fig1.csv");
+  std::ofstream o(csv);
+  o << "contact_model,speed_kmh";
+  for (int k = 1; k <= rv::kAxles; ++k) o << ",w" << k << "_outer_Y_N,w" << k << "_inner_Y_N";
+  o << ",solve_cpu_s\n";
+  const double sin_f = std::sin(p.contact.flange_contact_angle_rad);
+  rv::CurvingCase c;
+  c.radius_m = 300.0;
+  c.cant_m = rv::CantFor(p, c.radius_m, 87.7 / 3.6, 1.0);  // the Fig. 8 track
+  c.rail = contact::NamedParameterSet("dry");
+  const rv::ContactModelKind kinds[2] = {rv::ContactModelKind::kPolach,
+                                         rv::ContactModelKind::kFastsim};
+  const char* names[2] = {"polach", "fastsim"};
+  double cpu_total[2] = {0.0, 0.0};
+  int converged = 0;
+  for (int m = 0; m < 2; ++m) {
+    c.options.contact_model = kinds[m];
+    c.options.fastsim = opt.fastsim;
+    std::vector<double> guess;
+    for (double kmh = 40.0; kmh <= 100.0 + 1e-9; kmh += 10.0) {
+      c.speed_mps = kmh / 3.6;
+      const std::clock_t c0 = std::clock();
+      const auto r = rv::SolveCurvingEquilibrium(p, c, guess.empty() ? nullptr : &guess);
+      const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+      cpu_total[m] += cpu;
+      if (!r.converged) {
+        log << "fig1: " << names[m] << " at " << kmh << " km/h did not converge (residual "
+            << r.residual << ")\n";
+        continue;
+      }
+      ++converged;
+      guess = r.state;
+      o << names[m] << ',' << io::FormatNumber(kmh);
+      // Left curve: the right wheel (odd index) is the outer one. Y: creep force + lateral
+      // component of the flange normal force, positive towards the curve centre (+y).
+      for (int k = 0; k < rv::kAxles; ++k) {
+        for (int w : {2 * k + 1, 2 * k}) {
+          const double guide = (w % 2 == 0 ? -1.0 : 1.0) * r.diag.flange[w].load_N * sin_f;
+          o << ',' << io::FormatNumber(r.diag.wheels[w].force.fy_N + guide);
+        }
+      }
+      o << ',' << io::FormatNumber(cpu) << '\n';
+    }
+    o << "\n\n";
+  }
+  o.close();
+  log << "fig1: " << converged << " equilibria written to " << csv << "; CPU for the sweep: polach "
+      << cpu_total[0] << " s, fastsim (" << opt.fastsim.nx << " x " << opt.fastsim.ny << ") "
+      << cpu_total[1] << " s\n";
+  if (opt.plot) {
+    const std::string gp = Join(opt.out_dir, "fig1.gp");
+    std::ofstream g(gp);
+    g << "set datafile separator ','\nset terminal pngcairo size 1000,700 font ',10'\n"
+      << "set output '" << Join(opt.out_dir, "fig1.png") << "'\n"
+      << "set title 'Fig. 1: lateral wheel-rail forces in a curve of 300 m radius (cant "
+      << std::lround(c.cant_m * 1000.0) << " mm, dry), Polach (lines) against FASTSIM "
+      << opt.fastsim.nx << " x " << opt.fastsim.ny << " (points)'\nset grid\n"
+      << "set xlabel 'speed [km/h]'\nset ylabel 'lateral wheel-rail force Y [kN]'\n"
+      << "set key outside right\nplot ";
+    for (int k = 0; k < rv::kAxles; ++k) {
+      for (int side = 0; side < 2; ++side) {
+        const int col = 3 + 2 * k + side;
+        const std::string t = "ws " + std::to_string(k + 1) + (side == 0 ? " outer" : " inner");
+        g << "'" << csv << "' index 0 u 2:($" << col << "/1000) w l lw 2 lc " << 2 * k + side + 1
+          << " t '" << t << "', '' index 1 u 2:($" << col << "/1000) w p pt 7 lc "
+          << 2 * k + side + 1 << " notitle" << (k == rv::kAxles - 1 && side == 1 ? "\n" : ", ");
+      }
+    }
+    g.close();
+    Gnuplot(gp, log);
+  }
+  return converged;
+}
+
 int RunStability(const RunOptions& opt, std::ostream& log) {
   std::filesystem::create_directories(opt.out_dir);
   const auto p = rv::Re460();

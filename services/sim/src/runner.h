@@ -11,8 +11,9 @@ namespace railtwin::sim {
 
 struct RunOptions {
   std::string out_dir = ".";
-  bool progress = true;  ///< progress lines on the log stream
-  bool plot = false;     ///< PNG plots with gnuplot
+  bool progress = true;               ///< progress lines on the log stream
+  bool plot = false;                  ///< PNG plots with gnuplot
+  contact::FastsimOptions fastsim{};  ///< FASTSIM grid of --fig1 (and --contact-model fastsim)
 };
 
 /// Closed-loop adhesion statistics start here (the start-up transient is excluded) [s].
@@ -48,6 +49,11 @@ RunSummary RunScenario(const config::Scenario& s, const RunOptions& opt, std::os
 /// sbb460-wet-40kmh) and fig8-dry.csv (dry), same columns (and fig8.png with plot). Returns the
 /// number of converged points.
 int RunFig8(const RunOptions& opt, std::ostream& log);
+/// Seed Fig. 1 study: quasi-static curving in R = 300 m (the Fig. 8 cant, dry rail, no
+/// traction) from 40 to 100 km/h with Polach's method and with FASTSIM on opt.fastsim's grid:
+/// lateral force Y of every wheel into fig1.csv with the CPU time of each equilibrium (and
+/// fig1.png with plot). Returns the number of converged points.
+int RunFig1(const RunOptions& opt, std::ostream& log);
 /// Running stability of the Re 460 preset: the eigenvalues of the linearised model on straight
 /// track from 10 to 400 km/h (rail dry and wet, and dry without the wheelset coupling) into
 /// stability.csv, the critical speeds on the log (and stability.png with plot). Returns 0.

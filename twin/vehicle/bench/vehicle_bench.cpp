@@ -7,6 +7,7 @@
 #include <numbers>
 #include <random>
 
+#include "railtwin/vehicle/quasi_static.h"
 #include "railtwin/vehicle/simulator.h"
 
 namespace rv = railtwin::vehicle;
@@ -53,6 +54,37 @@ void BM_Derivatives(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Derivatives);
+
+// What FASTSIM costs in the Fig. 1 curve: one right-hand side in the 300 m curve (Fig. 8 cant,
+// dry rail) at the quasi-static equilibrium at 80 km/h (leading wheelsets flanging: 8 tread +
+// the flange contacts), argument 0 = Polach's method, N = FASTSIM on an N x N grid.
+void BM_DerivativesFig1Curve(benchmark::State& state) {
+  const auto p = rv::Re460();
+  rv::CurvingCase c;
+  c.radius_m = 300.0;
+  c.speed_mps = 80.0 / 3.6;
+  c.cant_m = rv::CantFor(p, c.radius_m, 87.7 / 3.6, 1.0);
+  c.rail = railtwin::contact::NamedParameterSet("dry");
+  const auto eq = rv::SolveCurvingEquilibrium(p, c);
+  rv::TrackSegment curve{rv::SegmentType::kCurve, 1e7, c.radius_m, c.cant_m, 0.0};
+  rv::RailConditionZone z;
+  z.name = "dry";
+  z.params = c.rail;
+  rv::ModelOptions opt;
+  opt.hold_speed = true;
+  if (state.range(0) > 0) {
+    opt.contact_model = rv::ContactModelKind::kFastsim;
+    opt.fastsim = {static_cast<int>(state.range(0)), static_cast<int>(state.range(0))};
+  }
+  const rv::VehicleModel model(p, rv::Track({curve}), rv::RailCondition(z, {}), opt);
+  std::vector<double> dx(rv::kStateSize);
+  const rv::AxleTorques t{};
+  for (auto _ : state) {
+    model.Derivatives(0.0, eq.state, t, dx);
+    benchmark::DoNotOptimize(dx.data());
+  }
+}
+BENCHMARK(BM_DerivativesFig1Curve)->Arg(0)->Arg(10)->Arg(20)->Arg(40);
 
 // 60 s of simulated time, torque ramp to 15 kN m per axle in 10 s then constant, interpolated
 // output every 1 ms (built-in profile mode, as railtwin-sim runs it). The counter

@@ -36,6 +36,13 @@ void ModelOptions::Validate() const {
     os << "options.min_speed_mps = " << min_speed_mps << " must be finite and > 0";
     throw std::invalid_argument(os.str());
   }
+  if (contact_model != ContactModelKind::kPolach && contact_model != ContactModelKind::kFastsim &&
+      contact_model != ContactModelKind::kLinear) {
+    throw std::invalid_argument(
+        "options.contact_model = " + std::to_string(static_cast<int>(contact_model)) +
+        " is not a ContactModelKind");
+  }
+  fastsim.Validate();
 }
 
 VehicleModel::VehicleModel(VehicleParams params, Track track, RailCondition rail,
@@ -204,7 +211,21 @@ void VehicleModel::Derivatives(double time_s, std::span<const double> x,
   // Tread contacts and the flange contacts in touch, in one batch.
   std::array<contact::CreepForce, 2 * kWheels> fa;
   const auto n_cases = static_cast<std::size_t>(kWheels + n_flange);
-  contact::EvaluatePolach(std::span(cases.data(), n_cases), std::span(fa.data(), n_cases));
+  switch (options_.contact_model) {
+    case ContactModelKind::kPolach:
+      contact::EvaluatePolach(std::span(cases.data(), n_cases), std::span(fa.data(), n_cases));
+      break;
+    case ContactModelKind::kFastsim:
+      for (std::size_t i = 0; i < n_cases; ++i) {
+        fa[i] = contact::FastsimTraction(cases[i].patch, cases[i].params, cases[i].creep,
+                                         cases[i].speed_mps, options_.fastsim);
+      }
+      break;
+    case ContactModelKind::kLinear:
+      for (std::size_t i = 0; i < n_cases; ++i)
+        fa[i] = contact::KalkerLinear(cases[i].patch, cases[i].creep);
+      break;
+  }
   fc.fill({});
   for (int w = 0; w < kWheels; ++w) fc[w] = fa[w];
   for (int i = 0; i < n_flange; ++i) fc[kWheels + flange_wheel[i]] = fa[kWheels + i];

@@ -124,6 +124,38 @@ TEST(Curving, QuasiStaticFig8WetForceRedistribution) {
   EXPECT_LT(spread(res.back().diag), 0.3 * spread(res[1].diag));
 }
 
+// Seed Fig. 1: the vehicle model with FASTSIM instead of Polach's method gives similar lateral
+// wheel-rail forces in the 300 m curve (the seed: "the results using both calculation methods
+// are similar"): every wheel within 3 kN (10 % of the largest force) at 80 km/h, dry rail.
+TEST(Curving, FastsimAndPolachLateralForcesAgreeFig1) {
+  const auto p = rv::Re460();
+  rv::CurvingCase c;
+  c.radius_m = 300.0;
+  c.speed_mps = 80.0 / 3.6;
+  c.cant_m = rv::CantFor(p, c.radius_m, 87.7 / 3.6, 1.0);
+  c.rail = rc::NamedParameterSet("dry");
+  const auto polach = rv::SolveCurvingEquilibrium(p, c);
+  c.options.contact_model = rv::ContactModelKind::kFastsim;
+  c.options.fastsim = {20, 20};
+  const auto fastsim = rv::SolveCurvingEquilibrium(p, c, &polach.state);
+  ASSERT_TRUE(polach.converged);
+  ASSERT_TRUE(fastsim.converged);
+  const double sin_f = std::sin(p.contact.flange_contact_angle_rad);
+  double largest = 0.0;
+  for (int w = 0; w < rv::kWheels; ++w) {
+    const auto y = [&](const rv::CurvingResult& r) {
+      return r.diag.wheels[w].force.fy_N +
+             (w % 2 == 0 ? -1.0 : 1.0) * r.diag.flange[w].load_N * sin_f;
+    };
+    EXPECT_NEAR(y(fastsim), y(polach), 3000.0) << "wheel " << w;
+    largest = std::max(largest, std::abs(y(polach)));
+  }
+  EXPECT_GT(largest, 10000.0);  // the leading outer wheel guides
+  rv::ModelOptions bad;
+  bad.fastsim.nx = 0;
+  EXPECT_THROW(bad.Validate(), std::invalid_argument);
+}
+
 // Figs. 9 and 10: R = 400 m, 70 km/h, torque rising from zero to beyond the adhesion limit:
 // the leading wheelset moves toward the inner rail, the steering angle falls.
 TEST(Curving, DynamicTorqueRampFig9) {

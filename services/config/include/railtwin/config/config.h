@@ -102,6 +102,10 @@ vehicle::VehicleParams ResolveVehicle(const std::string& name_or_path,
 vehicle::VehicleParams ParseVehicle(const std::string& yaml_text);
 vehicle::VehicleParams LoadVehicleFile(const std::string& path);
 
+/// "polach", "fastsim" or "linear" (scenario key model.contact_model, railtwin-sim
+/// --contact-model); anything else throws std::invalid_argument naming `where`.
+vehicle::ContactModelKind ParseContactModel(const std::string& name, const std::string& where);
+
 /// A scenario from YAML text; relative vehicle paths are resolved against base_dir.
 Scenario ParseScenario(const std::string& yaml_text, const std::string& base_dir = ".");
 Scenario LoadScenarioFile(const std::string& path);

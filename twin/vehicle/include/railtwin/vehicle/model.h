@@ -23,6 +23,7 @@
 #include <span>
 #include <vector>
 
+#include "railtwin/contact/fastsim.h"
 #include "railtwin/contact/polach.h"
 #include "railtwin/vehicle/track.h"
 #include "railtwin/vehicle/vehicle_params.h"
@@ -52,6 +53,14 @@ inline constexpr int kStateSize = 42;
 
 using AxleTorques = std::array<double, kAxles>;
 
+/// Creep-force model of the wheel-rail contacts (docs/vehicle.md, "Contact model per run").
+enum class ContactModelKind {
+  kPolach,   ///< Polach's method with the traction extension (EvaluatePolach), the default
+  kFastsim,  ///< Kalker's FASTSIM on ModelOptions::fastsim's grid, mu(w) and k reduction
+             ///< of the rail condition (contact::FastsimTraction)
+  kLinear,   ///< Kalker's linear theory (no saturation; small creepages only)
+};
+
 struct ModelOptions {
   bool lateral_dynamics = true;       ///< false: wheelsets and bogies held on the centreline
   bool hold_speed = false;            ///< true: dV/dt = 0 (quasi-static studies at a given speed)
@@ -60,6 +69,8 @@ struct ModelOptions {
   bool roeckl_curve_resistance = false;  ///< add Roeckl's curve resistance (see docs/vehicle.md)
   bool running_resistance = true;        ///< Davis resistance and gradient
   double min_speed_mps = 0.5;            ///< regularisation of V in the creepages [m/s], > 0
+  ContactModelKind contact_model = ContactModelKind::kPolach;  ///< a listed value
+  contact::FastsimOptions fastsim{};                           ///< grid of kFastsim (validated)
   void Validate() const;
 };
 
