@@ -107,6 +107,14 @@ summary=$(grep -o 'summary: .*' "$out/launch.log" | head -n 1 || true)
   tail -n 1 "$csv" | awk -F, '{ printf "end: %.1f m at %.2f m/s (%.1f km/h) after %.1f s\n", $1, $3, 3.6 * $3, $2 }'
   awk -F, 'NR > 1 { if ($8 > m1) m1 = $8; if (-$8 > m1) m1 = -$8; if ($9 > m2) m2 = $9; if (-$9 > m2) m2 = -$9 }
            END { printf "largest steering angle: bogie 1 %.2f mrad, bogie 2 %.2f mrad\n", 1e3 * m1, 1e3 * m2 }' "$csv"
+  # Mean steering angles in the curve bodies (vehicle centre 50 m past the curve start, so
+  # that both bogies are in the circular part) against the radial 2a/R (2a = 2.9 m).
+  awk -F, 'NR > 1 && $1 >= 150 && $1 <= 400 { a1 += $8; a2 += $9; ++na }
+           NR > 1 && $1 >= 630 && $1 <= 1080 { b1 += $8; b2 += $9; ++nb }
+           END {
+             if (na) printf "R = 300 m (2a/R = 9.67 mrad): steering bogie 1 (driven) %.2f mrad, bogie 2 %.2f mrad, difference %.2f mrad\n", 1e3 * a1 / na, 1e3 * a2 / na, 1e3 * (a2 - a1) / na
+             if (nb) printf "R = 385 m (2a/R = 7.53 mrad): steering bogie 1 (driven) %.2f mrad, bogie 2 %.2f mrad, difference %.2f mrad\n", 1e3 * b1 / nb, 1e3 * b2 / nb, 1e3 * (b2 - b1) / nb
+           }' "$csv"
 } | tee "$out/summary.txt"
 
 gnuplot <<GP
@@ -134,8 +142,9 @@ plot "$csv" every ::1 using 1:(\$4/1000) with lines lw 1 title "Fx left", \
      "" every ::1 using 1:(\$6/1000) with lines lw 1 title "Fy left", \
      "" every ::1 using 1:(\$7/1000) with lines lw 1 title "Fy right"
 set ylabel "steering angle [mrad]"
-plot "$csv" every ::1 using 1:(1000*\$8) with lines lw 2 title "bogie 1 (wheelsets 1-2)", \
-     "" every ::1 using 1:(1000*\$9) with lines lw 2 title "bogie 2 (wheelsets 3-4)"
+plot "$csv" every ::1 using 1:(1000*\$8) with lines lw 2 title "bogie 1 (driven, wheelsets 1-2)", \
+     "" every ::1 using 1:(1000*\$9) with lines lw 2 title "bogie 2 (undriven, wheelsets 3-4)", \
+     "" every ::1 using 1:(1000*(\$9-\$8)) with lines lw 1 dt 2 title "difference bogie 2 - bogie 1"
 unset multiplot
 GP
 echo "fig11 demo: written to $out"

@@ -55,6 +55,26 @@ TEST(Config, Re460YamlEqualsPreset) {
   EXPECT_DOUBLE_EQ(y.bogie.wheelset_coupling_stiffness_Nmprad,
                    p.bogie.wheelset_coupling_stiffness_Nmprad);
   EXPECT_DOUBLE_EQ(y.bogie.secondary_yaw_damping_Nmsprad, p.bogie.secondary_yaw_damping_Nmsprad);
+  EXPECT_DOUBLE_EQ(y.bogie.primary_lateral_damping_Nspm, p.bogie.primary_lateral_damping_Nspm);
+  EXPECT_DOUBLE_EQ(y.contact.flange_contact_angle_rad, p.contact.flange_contact_angle_rad);
+  EXPECT_DOUBLE_EQ(y.contact.flange_radius_increase_m, p.contact.flange_radius_increase_m);
+}
+
+TEST(Config, ContactModelPerRun) {
+  EXPECT_EQ(rcfg::ParseScenario("name: x").model.contact_model, rv::ContactModelKind::kPolach);
+  const auto s =
+      rcfg::ParseScenario("model: {contact_model: fastsim, fastsim_nx: 12, fastsim_ny: 30}");
+  EXPECT_EQ(s.model.contact_model, rv::ContactModelKind::kFastsim);
+  EXPECT_EQ(s.model.fastsim.nx, 12);
+  EXPECT_EQ(s.model.fastsim.ny, 30);
+  EXPECT_EQ(rcfg::ParseScenario("model: {contact_model: linear}").model.contact_model,
+            rv::ContactModelKind::kLinear);
+  try {
+    rcfg::ParseScenario("model: {contact_model: table}");
+    ADD_FAILURE() << "accepted contact_model: table";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("model.contact_model"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Config, UnknownKeyAndBadValueNamePath) {
