@@ -544,12 +544,42 @@ int RunStability(const RunOptions& opt, std::ostream& log) {
   }
   o.close();
   log << "stability: modes written to " << csv << "\n";
+  // Time runs at 230 km/h on straight dry track, wheelset 1 displaced by 3 mm at t = 0:
+  // with the coupling the motion decays, without it the bogie hunts into the flanges.
+  const std::string trun = Join(opt.out_dir, "stability-timerun.csv");
+  {
+    std::ofstream t(trun);
+    t << "coupled,time_s,w1_y_m,w2_y_m,w3_y_m,w4_y_m\n";
+    for (int ci : {0, 2}) {
+      rv::RailConditionZone z;
+      z.name = "dry";
+      z.params = contact::NamedParameterSet("dry");
+      rv::ModelOptions mo;
+      mo.hold_speed = true;
+      mo.running_resistance = false;
+      const rv::VehicleModel model(*cases[ci].params, rv::Track({rv::TrackSegment{}}),
+                                   rv::RailCondition(z, {}), mo);
+      auto x = model.InitialState(230.0 / 3.6);
+      x[SI::WheelsetY(0)] = 0.003;
+      rv::Simulator sim(model, x, 0.0);
+      const rv::AxleTorques zero{};
+      for (int i = 0; i <= 400; ++i) {
+        if (i > 0 && !sim.Step(zero, 0.01).ok) break;
+        t << (ci == 0 ? 1 : 0) << ',' << io::FormatNumber(sim.Time());
+        for (int k = 0; k < rv::kAxles; ++k)
+          t << ',' << io::FormatNumber(sim.State()[SI::WheelsetY(k)]);
+        t << '\n';
+      }
+      t << "\n\n";
+    }
+  }
+  log << "stability: time runs at 230 km/h written to " << trun << "\n";
   if (opt.plot) {
     const std::string gp = Join(opt.out_dir, "stability.gp");
     std::ofstream g(gp);
-    g << "set datafile separator ','\nset terminal pngcairo size 1000,800 font ',10'\n"
+    g << "set datafile separator ','\nset terminal pngcairo size 1000,1100 font ',10'\n"
       << "set output '" << Join(opt.out_dir, "stability.png") << "'\n"
-      << "set multiplot layout 2,1 title 'Re 460, linearised on straight track, conicity "
+      << "set multiplot layout 3,1 title 'Re 460, linearised on straight track, conicity "
       << p.contact.equivalent_conicity << ": damping of the lateral/yaw modes'\nset grid\n"
       << "set xlabel 'speed [km/h]'\nset ylabel 'damping ratio [-]'\nset yrange [-0.1:0.6]\n"
       << "set arrow from 230, graph 0 to 230, graph 1 nohead dt 2\n"
@@ -559,7 +589,15 @@ int RunStability(const RunOptions& opt, std::ostream& log) {
          "'black' notitle\n"
       << "set ylabel 'frequency [Hz]'\nset yrange [0:15]\nplot '" << csv
       << "' index 0 u 3:6 w p pt 7 ps 0.5 t 'coupled, dry', '' index 2 u 3:6 w p pt 2 ps 0.5 t "
-         "'without coupling, dry'\nunset multiplot\n";
+         "'without coupling, dry'\n"
+      << "unset arrow\nset xlabel 'time [s]'\nset ylabel 'lateral displacement [mm]'\n"
+         "set yrange [*:*]\nset title 'time run at 230 km/h, straight dry track, wheelset 1 "
+         "displaced by 3 mm'\nplot '"
+      << trun
+      << "' index 0 u 2:($3*1000) w l lw 2 t 'wheelset 1, coupled', '' index 0 u "
+         "2:($4*1000) w l t 'wheelset 2, coupled', '' index 1 u 2:($3*1000) w l lw 2 t "
+         "'wheelset 1, without coupling', '' index 1 u 2:($4*1000) w l t 'wheelset 2, without "
+         "coupling'\nunset multiplot\n";
     g.close();
     Gnuplot(gp, log);
   }
