@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The seed's section 5.1 from the vehicle model (railtwin-sim), in a few seconds:
+# The seed's section 5.1 from the vehicle model (railtwin-sim), about 3 s of CPU:
 #   deploy/vehicle-demo.sh BUILD_DIR OUTDIR
 # Writes into OUTDIR:
 #   fig8.png, fig8.csv (wet, sbb460-wet-40kmh), fig8-dry.csv: quasi-static curving in R = 300 m
