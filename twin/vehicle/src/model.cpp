@@ -129,12 +129,18 @@ void VehicleModel::Derivatives(double time_s, std::span<const double> x,
   // the leading bogie and the leading axle of each bogie are unloaded in traction) + lateral
   // load transfer from the unbalanced lateral acceleration (outer wheel loaded).
   const double q0 = q0_N_;
-  // cases[0..7]: tread contacts (2k left, 2k+1 right of axle k), then the flange contacts in
-  // touch (two-point contact when flanging).
-  std::array<contact::ContactCase, 2 * kWheels> cases;
+  // Tread contacts, 2k left, 2k+1 right of axle k.
+  std::array<contact::ContactCase, kWheels> cases;
   std::array<double, kWheels> flange_load{};  // flange normal forces N [N]
-  // cases[8 + i], i < n_flange: the flange contacts in touch, of wheel flange_wheel[i].
-  std::array<int, kWheels> flange_wheel{};
+  // The flange contacts in touch (two-point contact when flanging): only their inputs here, the
+  // contact cases are built when there are any (most evaluations have none).
+  struct FlangeInput {
+    int wheel;
+    double load_N;
+    contact::Creepage creep;
+    int zone;
+  };
+  std::array<FlangeInput, kWheels> flange_in;
   int n_flange = 0;
   const double half_wb = 0.5 * bg.wheelbase_m;
   for (int k = 0; k < kAxles; ++k) {
@@ -184,20 +190,18 @@ void VehicleModel::Derivatives(double time_s, std::span<const double> x,
     flange_load[2 * k] = nl;
     flange_load[2 * k + 1] = nr;
     if (nl > 0.0) {
-      flange_wheel[n_flange] = 2 * k;
-      auto& fl = cases[kWheels + n_flange++];
-      fl.patch = PatchFor(nl);
-      fl.params = rc;
-      fl.creep = {(w * (rl + df) - v + omega * b0) / vr, sy * flange_cos_, flange_sin_ / r0};
-      fl.speed_mps = vr;
+      flange_in[n_flange++] = {
+          2 * k,
+          nl,
+          {(w * (rl + df) - v + omega * b0) / vr, sy * flange_cos_, flange_sin_ / r0},
+          zone};
     }
     if (nr > 0.0) {
-      flange_wheel[n_flange] = 2 * k + 1;
-      auto& fr = cases[kWheels + n_flange++];
-      fr.patch = PatchFor(nr);
-      fr.params = rc;
-      fr.creep = {(w * (rr + df) - v - omega * b0) / vr, sy * flange_cos_, -flange_sin_ / r0};
-      fr.speed_mps = vr;
+      flange_in[n_flange++] = {
+          2 * k + 1,
+          nr,
+          {(w * (rr + df) - v - omega * b0) / vr, sy * flange_cos_, -flange_sin_ / r0},
+          zone};
     }
     if (diag) {
       for (int side = 0; side < 2; ++side) {
@@ -207,28 +211,40 @@ void VehicleModel::Derivatives(double time_s, std::span<const double> x,
       }
     }
   }
-  std::array<contact::CreepForce, 2 * kWheels> fc;
-  // Tread contacts and the flange contacts in touch, in one batch.
-  std::array<contact::CreepForce, 2 * kWheels> fa;
-  const auto n_cases = static_cast<std::size_t>(kWheels + n_flange);
-  switch (options_.contact_model) {
-    case ContactModelKind::kPolach:
-      contact::EvaluatePolach(std::span(cases.data(), n_cases), std::span(fa.data(), n_cases));
-      break;
-    case ContactModelKind::kFastsim:
-      for (std::size_t i = 0; i < n_cases; ++i) {
-        fa[i] = contact::FastsimTraction(cases[i].patch, cases[i].params, cases[i].creep,
-                                         cases[i].speed_mps, options_.fastsim);
-      }
-      break;
-    case ContactModelKind::kLinear:
-      for (std::size_t i = 0; i < n_cases; ++i)
-        fa[i] = contact::KalkerLinear(cases[i].patch, cases[i].creep);
-      break;
+  const auto evaluate = [&](std::span<const contact::ContactCase> in,
+                            std::span<contact::CreepForce> out) {
+    switch (options_.contact_model) {
+      case ContactModelKind::kPolach:
+        contact::EvaluatePolach(in, out);
+        break;
+      case ContactModelKind::kFastsim:
+        for (std::size_t i = 0; i < in.size(); ++i) {
+          out[i] = contact::FastsimTraction(in[i].patch, in[i].params, in[i].creep, in[i].speed_mps,
+                                            options_.fastsim);
+        }
+        break;
+      case ContactModelKind::kLinear:
+        for (std::size_t i = 0; i < in.size(); ++i)
+          out[i] = contact::KalkerLinear(in[i].patch, in[i].creep);
+        break;
+    }
+  };
+  // fc[0..7]: tread contacts; fc[8 + w]: flange contact of wheel w (zero when not in touch).
+  std::array<contact::CreepForce, 2 * kWheels> fc{};
+  evaluate(cases, std::span(fc.data(), kWheels));
+  if (n_flange > 0) {
+    std::array<contact::ContactCase, kWheels> fcases;
+    std::array<contact::CreepForce, kWheels> fo;
+    const auto nf = static_cast<std::size_t>(n_flange);
+    for (std::size_t i = 0; i < nf; ++i) {
+      fcases[i].patch = PatchFor(flange_in[i].load_N);
+      fcases[i].params = rail_.Zone(flange_in[i].zone).params;
+      fcases[i].creep = flange_in[i].creep;
+      fcases[i].speed_mps = vr;
+    }
+    evaluate(std::span(fcases.data(), nf), std::span(fo.data(), nf));
+    for (std::size_t i = 0; i < nf; ++i) fc[kWheels + flange_in[i].wheel] = fo[i];
   }
-  fc.fill({});
-  for (int w = 0; w < kWheels; ++w) fc[w] = fa[w];
-  for (int i = 0; i < n_flange; ++i) fc[kWheels + flange_wheel[i]] = fa[kWheels + i];
   // Per wheel: tread force + flange creep force (its lateral part projected out of the
   // inclined contact plane).
   std::array<contact::CreepForce, kWheels> f;
@@ -338,8 +354,7 @@ void VehicleModel::Derivatives(double time_s, std::span<const double> x,
 
   if (diag) {
     for (auto& fw : diag->flange) fw.creep = {};
-    for (int i = 0; i < n_flange; ++i)
-      diag->flange[flange_wheel[i]].creep = cases[kWheels + i].creep;
+    for (int i = 0; i < n_flange; ++i) diag->flange[flange_in[i].wheel].creep = flange_in[i].creep;
     for (int w = 0; w < kWheels; ++w) {
       diag->wheels[w].creep = cases[w].creep;
       diag->wheels[w].force = f[w];
