@@ -14,9 +14,12 @@
 // Per wheel (left: +b0, right: -b0) with rolling radii r = r0 +/- lambda y:
 //   s_x = (omega_w r - V +/- Omega b0) / V,  Omega = V kappa + psi_dot (absolute yaw rate),
 //   s_y = psi - y_dot / V,                   spin = +/- sin(gamma) / r0,
-// and the forces from the contact library (one EvaluatePolach batch per evaluation) with the
-// rail condition at the wheel's position. Speeds in the denominators are regularised by
-// ModelOptions::min_speed_mps.
+// and the forces from the contact library (ModelOptions::contact_model; Polach: one
+// EvaluatePolach batch for the eight treads, one more for the flange contacts in touch) with
+// the rail condition at the wheel's position. Beyond the flangeway clearance a wheel has a
+// second contact on its flange (radius r + flange_radius_increase_m, contact angle
+// flange_contact_angle_rad; docs/vehicle.md "Flange contact"). Speeds in the denominators are
+// regularised by ModelOptions::min_speed_mps.
 #pragma once
 
 #include <array>
