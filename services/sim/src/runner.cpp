@@ -110,9 +110,13 @@ void PlotRun(const config::Scenario& s, const std::string& dir, const std::strin
     << "unset multiplot\n"
     << "set terminal pngcairo size 700,500 font ',10'\nset output '"
     << Join(dir, s.name + "-steering.png") << "'\nset multiplot layout 1,1\n"
-    << "set xlabel 'tractive force of bogie 1 [kN]'\nset ylabel 'steering angle [mrad]'\n"
-    << "plot '" << truth
-    << "' u (($16+$22+$34+$40)/1000):($79*1000) w l t 'bogie 1'\nunset multiplot\n";
+    << "set title 'Fig. 10: steering angle of bogie 1 against its tractive effort'\nset xlabel "
+       "'tractive effort of bogie 1 [kN]'\n"
+    << "set ylabel 'steering angle between wheelsets [mrad]'\nplot '" << truth
+    << "' u (($16+$22+$34+$40)/1000):($79*1000) w l lw 2 t 'bogie 1', '' u "
+       "(($16+$22+$34+$40)/1000):(abs($4)*"
+    << s.vehicle.bogie.wheelbase_m * 1000.0 << ") w l dt 2 lc rgb 'black' t 'radial 2a/R'\n"
+    << "unset multiplot\n";
   g.close();
   Gnuplot(gp, log);
 }
