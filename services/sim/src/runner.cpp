@@ -18,6 +18,7 @@
 #include "railtwin/vehicle/quasi_static.h"
 #include "railtwin/vehicle/sensors.h"
 #include "railtwin/vehicle/simulator.h"
+#include "railtwin/vehicle/stability.h"
 
 namespace railtwin::sim {
 namespace {
@@ -109,9 +110,13 @@ void PlotRun(const config::Scenario& s, const std::string& dir, const std::strin
     << "unset multiplot\n"
     << "set terminal pngcairo size 700,500 font ',10'\nset output '"
     << Join(dir, s.name + "-steering.png") << "'\nset multiplot layout 1,1\n"
-    << "set xlabel 'tractive force of bogie 1 [kN]'\nset ylabel 'steering angle [mrad]'\n"
-    << "plot '" << truth
-    << "' u (($16+$22+$34+$40)/1000):($79*1000) w l t 'bogie 1'\nunset multiplot\n";
+    << "set title 'Fig. 10: steering angle of bogie 1 against its tractive effort'\nset xlabel "
+       "'tractive effort of bogie 1 [kN]'\n"
+    << "set ylabel 'steering angle between wheelsets [mrad]'\nplot '" << truth
+    << "' u (($16+$22+$34+$40)/1000):($79*1000) w l lw 2 t 'bogie 1', '' u "
+       "(($16+$22+$34+$40)/1000):(abs($4)*"
+    << s.vehicle.bogie.wheelbase_m * 1000.0 << ") w l dt 2 lc rgb 'black' t 'radial 2a/R'\n"
+    << "unset multiplot\n";
   g.close();
   Gnuplot(gp, log);
 }
@@ -324,15 +329,18 @@ RunSummary RunScenario(const config::Scenario& s, const RunOptions& opt, std::os
   return sum;
 }
 
-int RunFig8(const RunOptions& opt, std::ostream& log) {
-  std::filesystem::create_directories(opt.out_dir);
-  const auto p = rv::Re460();
+namespace {
+
+// One Fig. 8 sweep (both load-transfer settings) on one rail condition into `csv`: the bogie's
+// tractive effort in steps of mu_x = 0.0125 until no equilibrium exists, the last step then
+// halved four times towards the adhesion limit. Returns the converged points.
+int Fig8Sweep(const rv::VehicleParams& p, const contact::PolachParameters& rail,
+              const std::string& csv) {
   rv::CurvingCase c;
   c.radius_m = 300.0;
   c.speed_mps = 87.7 / 3.6;
   c.cant_m = rv::CantFor(p, c.radius_m, c.speed_mps, 1.0);
-  c.rail = contact::NamedParameterSet("sbb460-wet-40kmh");
-  const std::string csv = Join(opt.out_dir, "fig8.csv");
+  c.rail = rail;
   std::ofstream o(csv);
   o << "lateral_load_transfer,bogie_tractive_force_N,w1_inner_fx_N,w1_outer_fx_N,w2_inner_fx_N,"
        "w2_outer_fx_N,w1_inner_fy_N,w1_outer_fy_N,w2_inner_fy_N,w2_outer_fy_N,"
@@ -342,12 +350,19 @@ int RunFig8(const RunOptions& opt, std::ostream& log) {
   for (int llt = 0; llt < 2; ++llt) {
     c.options.lateral_load_transfer = llt == 1;
     std::vector<double> guess;
-    for (int i = 0; i <= 40; ++i) {
-      const double mu = 0.25 * i / 40.0;
+    double mu = 0.0, step = 0.0125;
+    for (int halvings = 0; halvings <= 4 && mu < 1.0;) {
       const double tq = mu * 2.0 * q * p.contact.wheel_radius_m;
       c.torque_Nm = {tq, tq, 0.0, 0.0};
       const auto r = rv::SolveCurvingEquilibrium(p, c, guess.empty() ? nullptr : &guess);
-      if (!r.converged) break;
+      if (!r.converged) {
+        if (guess.empty()) break;
+        mu -= step;
+        step *= 0.5;
+        mu += step;
+        ++halvings;
+        continue;
+      }
       ++converged;
       guess = r.state;
       const auto& w = r.diag.wheels;
@@ -359,37 +374,56 @@ int RunFig8(const RunOptions& opt, std::ostream& log) {
       o << ',' << io::FormatNumber(r.diag.steering_angle_rad[0]) << ','
         << io::FormatNumber(r.state[SI::WheelsetY(0)]) << ','
         << io::FormatNumber(r.state[SI::WheelsetY(1)]) << '\n';
+      mu += step;
     }
     o << "\n\n";  // gnuplot data blocks
   }
-  o.close();
-  log << "fig8: " << converged << " equilibria written to " << csv << "\n";
+  return converged;
+}
+
+}  // namespace
+
+int RunFig8(const RunOptions& opt, std::ostream& log) {
+  std::filesystem::create_directories(opt.out_dir);
+  const auto p = rv::Re460();
+  const std::string wet = Join(opt.out_dir, "fig8.csv");
+  const std::string dry = Join(opt.out_dir, "fig8-dry.csv");
+  const int n_wet = Fig8Sweep(p, contact::NamedParameterSet("sbb460-wet-40kmh"), wet);
+  const int n_dry = Fig8Sweep(p, contact::NamedParameterSet("dry"), dry);
+  log << "fig8: " << n_wet << " equilibria (sbb460-wet-40kmh) written to " << wet << ", " << n_dry
+      << " (dry) to " << dry << "\n";
+  const double ideal_mrad = 1e3 * p.bogie.wheelbase_m / 300.0;
   if (opt.plot) {
     const std::string gp = Join(opt.out_dir, "fig8.gp");
     std::ofstream g(gp);
-    g << "set datafile separator ','\nset terminal pngcairo size 1000,900 font ',10'\n"
+    g << "set datafile separator ','\nset terminal pngcairo size 1100,1000 font ',10'\n"
       << "set output '" << Join(opt.out_dir, "fig8.png") << "'\n"
-      << "set multiplot layout 3,2 title 'Quasi-static curving, R = 300 m, 87.7 km/h, "
-         "a_{lat} = 1.0 m/s^2, wet rail (left: equal wheel loads, right: with lateral load "
-         "transfer)'\nset grid\nset xlabel 'tractive force of the bogie [kN]'\nset key left top\n";
+      << "set multiplot layout 3,2 title 'Fig. 8: R = 300 m, 87.7 km/h, a_{lat} = 1.0 m/s^2, "
+         "bogie 1 driven; lines: equal wheel loads, points: with lateral load transfer'\n"
+         "set grid\n"
+      << "set xlabel 'tractive effort of the bogie [kN]'\nset key left top font ',8'\n";
+    const char* label[2] = {"wet rail (sbb460-wet-40kmh)", "dry rail"};
     for (int row = 0; row < 3; ++row) {
       for (int b = 0; b < 2; ++b) {
-        const std::string src = "'" + csv + "' index " + std::to_string(b);
-        if (row == 0) {
-          g << "set ylabel 'F_x [kN]'\nplot " << src
-            << " u ($2/1000):($3/1000) w lp pt 7 ps 0.4 t 'ws1 inner', " << src
-            << " u ($2/1000):($4/1000) w lp pt 7 ps 0.4 t 'ws1 outer', " << src
-            << " u ($2/1000):($5/1000) w lp pt 7 ps 0.4 t 'ws2 inner', " << src
-            << " u ($2/1000):($6/1000) w lp pt 7 ps 0.4 t 'ws2 outer'\n";
-        } else if (row == 1) {
-          g << "set ylabel 'F_y [kN]'\nplot " << src
-            << " u ($2/1000):($7/1000) w lp pt 7 ps 0.4 t 'ws1 inner', " << src
-            << " u ($2/1000):($8/1000) w lp pt 7 ps 0.4 t 'ws1 outer', " << src
-            << " u ($2/1000):($9/1000) w lp pt 7 ps 0.4 t 'ws2 inner', " << src
-            << " u ($2/1000):($10/1000) w lp pt 7 ps 0.4 t 'ws2 outer'\n";
+        const std::string f = "'" + (b == 0 ? wet : dry) + "'";
+        const std::string l0 = f + " index 0", l1 = f + " index 1";
+        if (row < 2) {
+          const int c0 = row == 0 ? 3 : 7;
+          g << "set ylabel '" << (row == 0 ? "longitudinal" : "lateral")
+            << " wheel-rail force [kN]'\nset title '" << label[b] << "'\nplot ";
+          const char* names[4] = {"ws 1 inner", "ws 1 outer", "ws 2 inner", "ws 2 outer"};
+          for (int k = 0; k < 4; ++k) {
+            g << l0 << " u ($2/1000):($" << c0 + k << "/1000) w l lw 2 lc " << k + 1 << " t '"
+              << names[k] << "', " << l1 << " u ($2/1000):($" << c0 + k
+              << "/1000) w p pt 7 ps 0.4 lc " << k + 1 << " notitle" << (k < 3 ? ", " : "\n");
+          }
         } else {
-          g << "set ylabel 'steering angle [mrad]'\nplot " << src
-            << " u ($2/1000):($11*1000) w lp pt 7 ps 0.4 t 'bogie 1'\n";
+          g << "set title '" << label[b]
+            << "'\nset ylabel 'steering angle between wheelsets [mrad]'\nset yrange [0:*]\nplot "
+            << l0 << " u ($2/1000):($11*1000) w l lw 2 t 'bogie 1, equal loads', " << l1
+            << " u ($2/1000):($11*1000) w lp pt 7 ps 0.4 t 'with load transfer', " << ideal_mrad
+            << " dt 2 lc rgb 'black' t 'radial 2a/R', " << 0.7 * ideal_mrad
+            << " dt 3 lc rgb 'gray40' t '70 % of 2a/R'\nunset yrange\n";
         }
       }
     }
@@ -397,7 +431,181 @@ int RunFig8(const RunOptions& opt, std::ostream& log) {
     g.close();
     Gnuplot(gp, log);
   }
+  return n_wet + n_dry;
+}
+
+int RunFig1(const RunOptions& opt, std::ostream& log) {
+  std::filesystem::create_directories(opt.out_dir);
+  const auto p = rv::Re460();
+  const std::string csv = Join(opt.out_dir, "fig1.csv");
+  std::ofstream o(csv);
+  o << "contact_model,speed_kmh";
+  for (int k = 1; k <= rv::kAxles; ++k) o << ",w" << k << "_outer_Y_N,w" << k << "_inner_Y_N";
+  o << ",solve_cpu_s\n";
+  const double sin_f = std::sin(p.contact.flange_contact_angle_rad);
+  rv::CurvingCase c;
+  c.radius_m = 300.0;
+  c.cant_m = rv::CantFor(p, c.radius_m, 87.7 / 3.6, 1.0);  // the Fig. 8 track
+  c.rail = contact::NamedParameterSet("dry");
+  const rv::ContactModelKind kinds[2] = {rv::ContactModelKind::kPolach,
+                                         rv::ContactModelKind::kFastsim};
+  const char* names[2] = {"polach", "fastsim"};
+  double cpu_total[2] = {0.0, 0.0};
+  int converged = 0;
+  for (int m = 0; m < 2; ++m) {
+    c.options.contact_model = kinds[m];
+    c.options.fastsim = opt.fastsim;
+    std::vector<double> guess;
+    for (double kmh = 40.0; kmh <= 100.0 + 1e-9; kmh += 10.0) {
+      c.speed_mps = kmh / 3.6;
+      const std::clock_t c0 = std::clock();
+      const auto r = rv::SolveCurvingEquilibrium(p, c, guess.empty() ? nullptr : &guess);
+      const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+      cpu_total[m] += cpu;
+      if (!r.converged) {
+        log << "fig1: " << names[m] << " at " << kmh << " km/h did not converge (residual "
+            << r.residual << ")\n";
+        continue;
+      }
+      ++converged;
+      guess = r.state;
+      o << names[m] << ',' << io::FormatNumber(kmh);
+      // Left curve: the right wheel (odd index) is the outer one. Y: creep force + lateral
+      // component of the flange normal force, positive towards the curve centre (+y).
+      for (int k = 0; k < rv::kAxles; ++k) {
+        for (int w : {2 * k + 1, 2 * k}) {
+          const double guide = (w % 2 == 0 ? -1.0 : 1.0) * r.diag.flange[w].load_N * sin_f;
+          o << ',' << io::FormatNumber(r.diag.wheels[w].force.fy_N + guide);
+        }
+      }
+      o << ',' << io::FormatNumber(cpu) << '\n';
+    }
+    o << "\n\n";
+  }
+  o.close();
+  log << "fig1: " << converged << " equilibria written to " << csv << "; CPU for the sweep: polach "
+      << cpu_total[0] << " s, fastsim (" << opt.fastsim.nx << " x " << opt.fastsim.ny << ") "
+      << cpu_total[1] << " s\n";
+  if (opt.plot) {
+    const std::string gp = Join(opt.out_dir, "fig1.gp");
+    std::ofstream g(gp);
+    g << "set datafile separator ','\nset terminal pngcairo size 1000,700 font ',10'\n"
+      << "set output '" << Join(opt.out_dir, "fig1.png") << "'\n"
+      << "set title 'Fig. 1: lateral wheel-rail forces in a curve of 300 m radius (cant "
+      << std::lround(c.cant_m * 1000.0) << " mm, dry), Polach (lines) against FASTSIM "
+      << opt.fastsim.nx << " x " << opt.fastsim.ny << " (points)'\nset grid\n"
+      << "set xlabel 'speed [km/h]'\nset ylabel 'lateral wheel-rail force Y [kN]'\n"
+      << "set key outside right\nplot ";
+    for (int k = 0; k < rv::kAxles; ++k) {
+      for (int side = 0; side < 2; ++side) {
+        const int col = 3 + 2 * k + side;
+        const std::string t = "ws " + std::to_string(k + 1) + (side == 0 ? " outer" : " inner");
+        g << "'" << csv << "' index 0 u 2:($" << col << "/1000) w l lw 2 lc " << 2 * k + side + 1
+          << " t '" << t << "', '' index 1 u 2:($" << col << "/1000) w p pt 7 lc "
+          << 2 * k + side + 1 << " notitle" << (k == rv::kAxles - 1 && side == 1 ? "\n" : ", ");
+      }
+    }
+    g.close();
+    Gnuplot(gp, log);
+  }
   return converged;
+}
+
+int RunStability(const RunOptions& opt, std::ostream& log) {
+  std::filesystem::create_directories(opt.out_dir);
+  const auto p = rv::Re460();
+  auto uncoupled = p;
+  uncoupled.bogie.wheelset_coupling_stiffness_Nmprad = 0.0;
+  const std::string csv = Join(opt.out_dir, "stability.csv");
+  std::ofstream o(csv);
+  o << "case,speed_mps,speed_kmh,mode,real_1ps,frequency_Hz,damping_ratio,lateral_share\n";
+  struct Case {
+    const char* name;
+    const rv::VehicleParams* params;
+    const char* rail;
+  };
+  const Case cases[] = {{"coupled-dry", &p, "dry"},
+                        {"coupled-wet", &p, "sbb460-wet-40kmh"},
+                        {"uncoupled-dry", &uncoupled, "dry"}};
+  for (int ci = 0; ci < 3; ++ci) {
+    const auto rail = contact::NamedParameterSet(cases[ci].rail);
+    for (double kmh = 10.0; kmh <= 400.0 + 1e-9; kmh += 10.0) {
+      const auto r = rv::LinearStability(*cases[ci].params, kmh / 3.6, rail);
+      int m = 0;
+      for (const auto& mode : r.modes) {
+        if (mode.lateral_share < 0.5 || mode.frequency_Hz <= 0.0) continue;
+        o << ci << ',' << io::FormatNumber(r.speed_mps) << ',' << io::FormatNumber(kmh) << ','
+          << m++ << ',' << io::FormatNumber(mode.eigenvalue.real()) << ','
+          << io::FormatNumber(mode.frequency_Hz) << ',' << io::FormatNumber(mode.damping_ratio)
+          << ',' << io::FormatNumber(mode.lateral_share) << '\n';
+      }
+    }
+    o << "\n\n";
+    const double vc = rv::CriticalSpeed(*cases[ci].params, rail, 1.0, 400.0 / 3.6, 5.0 / 3.6);
+    log << "stability: " << cases[ci].name << ": critical speed "
+        << (std::isfinite(vc) ? std::to_string(std::lround(vc * 3.6)) + " km/h" : "> 400 km/h")
+        << "\n";
+  }
+  o.close();
+  log << "stability: modes written to " << csv << "\n";
+  // Time runs at 230 km/h on straight dry track, wheelset 1 displaced by 3 mm at t = 0:
+  // with the coupling the motion decays, without it the bogie hunts into the flanges.
+  const std::string trun = Join(opt.out_dir, "stability-timerun.csv");
+  {
+    std::ofstream t(trun);
+    t << "coupled,time_s,w1_y_m,w2_y_m,w3_y_m,w4_y_m\n";
+    for (int ci : {0, 2}) {
+      rv::RailConditionZone z;
+      z.name = "dry";
+      z.params = contact::NamedParameterSet("dry");
+      rv::ModelOptions mo;
+      mo.hold_speed = true;
+      mo.running_resistance = false;
+      const rv::VehicleModel model(*cases[ci].params, rv::Track({rv::TrackSegment{}}),
+                                   rv::RailCondition(z, {}), mo);
+      auto x = model.InitialState(230.0 / 3.6);
+      x[SI::WheelsetY(0)] = 0.003;
+      rv::Simulator sim(model, x, 0.0);
+      const rv::AxleTorques zero{};
+      for (int i = 0; i <= 400; ++i) {
+        if (i > 0 && !sim.Step(zero, 0.01).ok) break;
+        t << (ci == 0 ? 1 : 0) << ',' << io::FormatNumber(sim.Time());
+        for (int k = 0; k < rv::kAxles; ++k)
+          t << ',' << io::FormatNumber(sim.State()[SI::WheelsetY(k)]);
+        t << '\n';
+      }
+      t << "\n\n";
+    }
+  }
+  log << "stability: time runs at 230 km/h written to " << trun << "\n";
+  if (opt.plot) {
+    const std::string gp = Join(opt.out_dir, "stability.gp");
+    std::ofstream g(gp);
+    g << "set datafile separator ','\nset terminal pngcairo size 1000,1100 font ',10'\n"
+      << "set output '" << Join(opt.out_dir, "stability.png") << "'\n"
+      << "set multiplot layout 3,1 title 'Re 460, linearised on straight track, conicity "
+      << p.contact.equivalent_conicity << ": damping of the lateral/yaw modes'\nset grid\n"
+      << "set xlabel 'speed [km/h]'\nset ylabel 'damping ratio [-]'\nset yrange [-0.1:0.6]\n"
+      << "set arrow from 230, graph 0 to 230, graph 1 nohead dt 2\n"
+      << "set key outside right\nplot '" << csv
+      << "' index 0 u 3:7 w p pt 7 ps 0.5 t 'coupled, dry', '' index 1 u 3:7 w p pt 6 ps 0.5 t "
+         "'coupled, wet', '' index 2 u 3:7 w p pt 2 ps 0.5 t 'without coupling, dry', 0 lc rgb "
+         "'black' notitle\n"
+      << "set ylabel 'frequency [Hz]'\nset yrange [0:15]\nplot '" << csv
+      << "' index 0 u 3:6 w p pt 7 ps 0.5 t 'coupled, dry', '' index 2 u 3:6 w p pt 2 ps 0.5 t "
+         "'without coupling, dry'\n"
+      << "unset arrow\nset xlabel 'time [s]'\nset ylabel 'lateral displacement [mm]'\n"
+         "set yrange [*:*]\nset title 'time run at 230 km/h, straight dry track, wheelset 1 "
+         "displaced by 3 mm'\nplot '"
+      << trun
+      << "' index 0 u 2:($3*1000) w l lw 2 t 'wheelset 1, coupled', '' index 0 u "
+         "2:($4*1000) w l t 'wheelset 2, coupled', '' index 1 u 2:($3*1000) w l lw 2 t "
+         "'wheelset 1, without coupling', '' index 1 u 2:($4*1000) w l t 'wheelset 2, without "
+         "coupling'\nunset multiplot\n";
+    g.close();
+    Gnuplot(gp, log);
+  }
+  return 0;
 }
 
 }  // namespace railtwin::sim

@@ -16,6 +16,17 @@ using SI = StateIndex;
 
 namespace {
 constexpr double kFlangeRounding_m = 5e-4;
+// Onset of the flange contact's normal force where it enters the creep forces: penetration
+// u = |y| - c blended as (u + r)^2 / 4r over |u| < r (continuous slope), exactly zero below
+// -r. The guidance spring's smooth rounding leaves 8 um of "penetration" at y = 0 (780 N,
+// equal and opposite); as a creeping contact at the flange radius that would be a phantom
+// saturated force, and an exact zero lets the flange contacts be skipped when not flanging.
+constexpr double kFlangeCreepRounding_m = 1e-4;
+double Onset(double u, double r) {
+  if (u <= -r) return 0.0;
+  if (u >= r) return u;
+  return (u + r) * (u + r) / (4.0 * r);
+}
 constexpr double kGearBlend_Nm = 200.0;
 }  // namespace
 
@@ -25,6 +36,13 @@ void ModelOptions::Validate() const {
     os << "options.min_speed_mps = " << min_speed_mps << " must be finite and > 0";
     throw std::invalid_argument(os.str());
   }
+  if (contact_model != ContactModelKind::kPolach && contact_model != ContactModelKind::kFastsim &&
+      contact_model != ContactModelKind::kLinear) {
+    throw std::invalid_argument(
+        "options.contact_model = " + std::to_string(static_cast<int>(contact_model)) +
+        " is not a ContactModelKind");
+  }
+  fastsim.Validate();
 }
 
 VehicleModel::VehicleModel(VehicleParams params, Track track, RailCondition rail,
@@ -47,6 +65,8 @@ VehicleModel::VehicleModel(VehicleParams params, Track track, RailCondition rail
   // Under load changes the semi-axes scale with Q^(1/3) at constant a/b, so the Kalker
   // coefficients are computed once.
   coeff_ = contact::KalkerCoefficientsFor(a0_m_ / b0_m_, g.poisson);
+  flange_sin_ = std::sin(g.flange_contact_angle_rad);
+  flange_cos_ = std::cos(g.flange_contact_angle_rad);
 }
 
 contact::PreparedPatch VehicleModel::PatchFor(double load_N) const {
@@ -109,7 +129,19 @@ void VehicleModel::Derivatives(double time_s, std::span<const double> x,
   // the leading bogie and the leading axle of each bogie are unloaded in traction) + lateral
   // load transfer from the unbalanced lateral acceleration (outer wheel loaded).
   const double q0 = q0_N_;
+  // Tread contacts, 2k left, 2k+1 right of axle k.
   std::array<contact::ContactCase, kWheels> cases;
+  std::array<double, kWheels> flange_load{};  // flange normal forces N [N]
+  // The flange contacts in touch (two-point contact when flanging): only their inputs here, the
+  // contact cases are built when there are any (most evaluations have none).
+  struct FlangeInput {
+    int wheel;
+    double load_N;
+    contact::Creepage creep;
+    int zone;
+  };
+  std::array<FlangeInput, kWheels> flange_in;
+  int n_flange = 0;
   const double half_wb = 0.5 * bg.wheelbase_m;
   for (int k = 0; k < kAxles; ++k) {
     double dq_axle = 0.0;
@@ -134,17 +166,43 @@ void VehicleModel::Derivatives(double time_s, std::span<const double> x,
     const double pos = s + params_.AxlePosition(k);
     const int zone = rail_.ZoneIndex(pos, time_s);
     const auto& rc = rail_.Zone(zone).params;
+    // Flange contacts (left flange at y > c, right at y < -c): normal force N from the
+    // penetration beyond the clearance, its vertical part N cos(gamma_f) taken off the tread.
+    const double c = g.flangeway_clearance_m;
+    const double nl =
+        lat ? g.flange_stiffness_Npm * Onset(y - c, kFlangeCreepRounding_m) / flange_sin_ : 0.0;
+    const double nr =
+        lat ? g.flange_stiffness_Npm * Onset(-y - c, kFlangeCreepRounding_m) / flange_sin_ : 0.0;
 
     auto& cl = cases[2 * k];
-    cl.patch = PatchFor(std::max(q0 - dq_lat + dq_axle, 0.05 * q0));
+    cl.patch = PatchFor(std::max(q0 - dq_lat + dq_axle - nl * flange_cos_, 0.05 * q0));
     cl.params = rc;
     cl.creep = {(w * rl - v + omega * b0) / vr, sy, spin};
     cl.speed_mps = vr;
     auto& cr = cases[2 * k + 1];
-    cr.patch = PatchFor(std::max(q0 + dq_lat + dq_axle, 0.05 * q0));
+    cr.patch = PatchFor(std::max(q0 + dq_lat + dq_axle - nr * flange_cos_, 0.05 * q0));
     cr.params = rc;
     cr.creep = {(w * rr - v - omega * b0) / vr, sy, -spin};
     cr.speed_mps = vr;
+    // Flange contact points: rolling radius larger by flange_radius_increase_m, lateral
+    // creepage in the inclined contact plane s_y cos(gamma_f), spin sin(gamma_f) / r0.
+    const double df = g.flange_radius_increase_m;
+    flange_load[2 * k] = nl;
+    flange_load[2 * k + 1] = nr;
+    if (nl > 0.0) {
+      flange_in[n_flange++] = {
+          2 * k,
+          nl,
+          {(w * (rl + df) - v + omega * b0) / vr, sy * flange_cos_, flange_sin_ / r0},
+          zone};
+    }
+    if (nr > 0.0) {
+      flange_in[n_flange++] = {
+          2 * k + 1,
+          nr,
+          {(w * (rr + df) - v - omega * b0) / vr, sy * flange_cos_, -flange_sin_ / r0},
+          zone};
+    }
     if (diag) {
       for (int side = 0; side < 2; ++side) {
         auto& wc = diag->wheels[2 * k + side];
@@ -153,8 +211,47 @@ void VehicleModel::Derivatives(double time_s, std::span<const double> x,
       }
     }
   }
+  const auto evaluate = [&](std::span<const contact::ContactCase> in,
+                            std::span<contact::CreepForce> out) {
+    switch (options_.contact_model) {
+      case ContactModelKind::kPolach:
+        contact::EvaluatePolach(in, out);
+        break;
+      case ContactModelKind::kFastsim:
+        for (std::size_t i = 0; i < in.size(); ++i) {
+          out[i] = contact::FastsimTraction(in[i].patch, in[i].params, in[i].creep, in[i].speed_mps,
+                                            options_.fastsim);
+        }
+        break;
+      case ContactModelKind::kLinear:
+        for (std::size_t i = 0; i < in.size(); ++i)
+          out[i] = contact::KalkerLinear(in[i].patch, in[i].creep);
+        break;
+    }
+  };
+  // fc[0..7]: tread contacts; fc[8 + w]: flange contact of wheel w (zero when not in touch).
+  std::array<contact::CreepForce, 2 * kWheels> fc{};
+  evaluate(cases, std::span(fc.data(), kWheels));
+  if (n_flange > 0) {
+    std::array<contact::ContactCase, kWheels> fcases;
+    std::array<contact::CreepForce, kWheels> fo;
+    const auto nf = static_cast<std::size_t>(n_flange);
+    for (std::size_t i = 0; i < nf; ++i) {
+      fcases[i].patch = PatchFor(flange_in[i].load_N);
+      fcases[i].params = rail_.Zone(flange_in[i].zone).params;
+      fcases[i].creep = flange_in[i].creep;
+      fcases[i].speed_mps = vr;
+    }
+    evaluate(std::span(fcases.data(), nf), std::span(fo.data(), nf));
+    for (std::size_t i = 0; i < nf; ++i) fc[kWheels + flange_in[i].wheel] = fo[i];
+  }
+  // Per wheel: tread force + flange creep force (its lateral part projected out of the
+  // inclined contact plane).
   std::array<contact::CreepForce, kWheels> f;
-  contact::EvaluatePolach(cases, f);
+  for (int w = 0; w < kWheels; ++w) {
+    f[w].fx_N = fc[w].fx_N + fc[kWheels + w].fx_N;
+    f[w].fy_N = fc[w].fy_N + fc[kWheels + w].fy_N * flange_cos_;
+  }
 
   // Longitudinal motion of the whole vehicle.
   double fx_sum = 0.0;
@@ -185,8 +282,10 @@ void VehicleModel::Derivatives(double time_s, std::span<const double> x,
                                     0.5 * (1.0 / eta - eta) * std::tanh(shaft[k] / kGearBlend_Nm));
     dx[SI::Twist(k)] = x[SI::RotorSpeed(k)] - x[SI::WheelSpeed(k)];
     dx[SI::RotorSpeed(k)] = (torque_Nm[k] - t_in) / j_rotor;
-    dx[SI::WheelSpeed(k)] =
-        (shaft[k] - rl * f[2 * k].fx_N - rr * f[2 * k + 1].fx_N) / dr.wheelset_inertia_kgm2;
+    const double df = g.flange_radius_increase_m;
+    dx[SI::WheelSpeed(k)] = (shaft[k] - rl * f[2 * k].fx_N - rr * f[2 * k + 1].fx_N -
+                             df * (fc[kWheels + 2 * k].fx_N + fc[kWheels + 2 * k + 1].fx_N)) /
+                            dr.wheelset_inertia_kgm2;
     dx[SI::WheelAngle(k)] = x[SI::WheelSpeed(k)];
   }
 
@@ -254,10 +353,16 @@ void VehicleModel::Derivatives(double time_s, std::span<const double> x,
   }
 
   if (diag) {
+    for (auto& fw : diag->flange) fw.creep = {};
+    for (int i = 0; i < n_flange; ++i) diag->flange[flange_in[i].wheel].creep = flange_in[i].creep;
     for (int w = 0; w < kWheels; ++w) {
       diag->wheels[w].creep = cases[w].creep;
       diag->wheels[w].force = f[w];
       diag->wheels[w].load_N = cases[w].patch.patch.load_N;
+      diag->flange[w].force = fc[kWheels + w];
+      diag->flange[w].load_N = flange_load[w];
+      diag->flange[w].position_m = diag->wheels[w].position_m;
+      diag->flange[w].zone = diag->wheels[w].zone;
     }
     for (int k = 0; k < kAxles; ++k) {
       diag->shaft_torque_Nm[k] = shaft[k];

@@ -14,15 +14,19 @@
 // Per wheel (left: +b0, right: -b0) with rolling radii r = r0 +/- lambda y:
 //   s_x = (omega_w r - V +/- Omega b0) / V,  Omega = V kappa + psi_dot (absolute yaw rate),
 //   s_y = psi - y_dot / V,                   spin = +/- sin(gamma) / r0,
-// and the forces from the contact library (one EvaluatePolach batch per evaluation) with the
-// rail condition at the wheel's position. Speeds in the denominators are regularised by
-// ModelOptions::min_speed_mps.
+// and the forces from the contact library (ModelOptions::contact_model; Polach: one
+// EvaluatePolach batch for the eight treads, one more for the flange contacts in touch) with
+// the rail condition at the wheel's position. Beyond the flangeway clearance a wheel has a
+// second contact on its flange (radius r + flange_radius_increase_m, contact angle
+// flange_contact_angle_rad; docs/vehicle.md "Flange contact"). Speeds in the denominators are
+// regularised by ModelOptions::min_speed_mps.
 #pragma once
 
 #include <array>
 #include <span>
 #include <vector>
 
+#include "railtwin/contact/fastsim.h"
 #include "railtwin/contact/polach.h"
 #include "railtwin/vehicle/track.h"
 #include "railtwin/vehicle/vehicle_params.h"
@@ -52,6 +56,14 @@ inline constexpr int kStateSize = 42;
 
 using AxleTorques = std::array<double, kAxles>;
 
+/// Creep-force model of the wheel-rail contacts (docs/vehicle.md, "Contact model per run").
+enum class ContactModelKind {
+  kPolach,   ///< Polach's method with the traction extension (EvaluatePolach), the default
+  kFastsim,  ///< Kalker's FASTSIM on ModelOptions::fastsim's grid, mu(w) and k reduction
+             ///< of the rail condition (contact::FastsimTraction)
+  kLinear,   ///< Kalker's linear theory (no saturation; small creepages only)
+};
+
 struct ModelOptions {
   bool lateral_dynamics = true;       ///< false: wheelsets and bogies held on the centreline
   bool hold_speed = false;            ///< true: dV/dt = 0 (quasi-static studies at a given speed)
@@ -60,6 +72,8 @@ struct ModelOptions {
   bool roeckl_curve_resistance = false;  ///< add Roeckl's curve resistance (see docs/vehicle.md)
   bool running_resistance = true;        ///< Davis resistance and gradient
   double min_speed_mps = 0.5;            ///< regularisation of V in the creepages [m/s], > 0
+  ContactModelKind contact_model = ContactModelKind::kPolach;  ///< a listed value
+  contact::FastsimOptions fastsim{};                           ///< grid of kFastsim (validated)
   void Validate() const;
 };
 
@@ -74,7 +88,14 @@ struct WheelContact {
 
 /// Everything the equations computed at one state (truth output).
 struct ModelDiagnostics {
-  std::array<WheelContact, kWheels> wheels{};  ///< 2k: left, 2k+1: right of axle k
+  /// Tread contacts, 2k: left, 2k+1: right of axle k. force is the wheel's total creep force
+  /// (tread + flange contact; the flange's lateral creep force projected on the track plane);
+  /// creep and load_N are the tread contact's.
+  std::array<WheelContact, kWheels> wheels{};
+  /// Flange contacts of the same wheels (two-point contact): load_N is the flange normal force
+  /// N (0 when not flanging, up to the 31 N rounding), force the flange's own creep force in
+  /// its contact plane.
+  std::array<WheelContact, kWheels> flange{};
   std::array<double, kAxles> shaft_torque_Nm{};
   std::array<double, kAxles> applied_torque_Nm{};
   std::array<double, VehicleParams::kBogies> steering_angle_rad{};  ///< radial-positive
@@ -120,6 +141,7 @@ class VehicleModel {
   double q0_N_ = 0.0;
   double a0_m_ = 0.0, b0_m_ = 0.0;  // Hertz semi-axes at the static load
   contact::KalkerCoefficients coeff_{};
+  double flange_sin_ = 0.0, flange_cos_ = 1.0;  // of the flange contact angle
 };
 
 }  // namespace railtwin::vehicle
