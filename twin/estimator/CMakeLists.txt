@@ -22,6 +22,16 @@ if(RAILTWIN_BUILD_BENCHMARKS)
   railtwin_warnings(railtwin_estimator_bench)
 endif()
 
+# The field plant (not the estimator's model) and the robustness matrix on it.
+add_library(railtwin_estimator_field STATIC test/field_plant.cpp)
+target_include_directories(railtwin_estimator_field PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/test)
+target_link_libraries(railtwin_estimator_field PUBLIC railtwin::estimator railtwin::controller)
+railtwin_warnings(railtwin_estimator_field)
+
+add_executable(railtwin_estimator_matrix bench/estimator_matrix.cpp)
+target_link_libraries(railtwin_estimator_matrix PRIVATE railtwin_estimator_field)
+railtwin_warnings(railtwin_estimator_matrix)
+
 # On runs of the vehicle-dynamics model (railtwin::vehicle), generated in the test.
 railtwin_test(railtwin_estimator_vehicle_test
   SOURCES
