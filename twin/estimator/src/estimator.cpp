@@ -53,6 +53,57 @@ contact::PolachParameters WithTheta(contact::PolachParameters p,
 
 }  // namespace
 
+MuMaxPosterior::MuMaxPosterior(double fit_mu, double fit_std, double bound, double bound_std,
+                               double lower, double upper) {
+  // Support: the prior's interval, narrowed to where the likelihoods are not negligible (12σ
+  // of either), so that a narrow posterior is resolved by the grid as well as a wide one.
+  const bool fit = std::isfinite(fit_mu) && std::isfinite(fit_std) && fit_std > 0.0;
+  double a = lower, b = upper;
+  if (fit) {
+    a = std::max(a, std::min(fit_mu - 12.0 * fit_std, bound - 12.0 * bound_std));
+    b = std::min(b, std::max(fit_mu + 12.0 * fit_std, bound + 12.0 * bound_std));
+  } else {
+    a = std::max(a, bound - 12.0 * bound_std);
+  }
+  if (!(b > a)) {
+    // Every likelihood lies outside the prior: the posterior sits at the prior's nearest edge.
+    a = b = std::clamp(fit ? fit_mu : bound, lower, upper);
+  }
+  double lmax = -HUGE_VAL;
+  for (std::size_t j = 0; j < kGrid; ++j) {
+    const double x = a + (b - a) * static_cast<double>(j) / (kGrid - 1);
+    x_[j] = x;
+    double l = std::log(std::max(NormalCdf((x - bound) / bound_std), 1e-300));
+    if (fit) l -= 0.5 * std::pow((x - fit_mu) / fit_std, 2);
+    w_[j] = l;
+    lmax = std::max(lmax, l);
+  }
+  double sw = 0.0, sx = 0.0;
+  for (std::size_t j = 0; j < kGrid; ++j) {
+    const double trap = (j == 0 || j + 1 == kGrid) ? 0.5 : 1.0;
+    w_[j] = trap * std::exp(w_[j] - lmax);
+    sw += w_[j];
+    sx += w_[j] * x_[j];
+  }
+  mean_ = sx / sw;
+  double sv = 0.0;
+  for (std::size_t j = 0; j < kGrid; ++j) {
+    w_[j] /= sw;
+    sv += w_[j] * (x_[j] - mean_) * (x_[j] - mean_);
+  }
+  // The grid's own resolution as a floor (h²/12 of a cell).
+  const double h = (b - a) / (kGrid - 1);
+  std_ = std::sqrt(sv + h * h / 12.0);
+}
+
+double MuMaxPosterior::Mass(double lo, double hi) const {
+  double m = 0.0;
+  for (std::size_t j = 0; j < kGrid; ++j) {
+    if (x_[j] >= lo && x_[j] < hi) m += w_[j];
+  }
+  return m;
+}
+
 const char* HealthName(Health h) {
   switch (h) {
     case Health::kNoData:
@@ -90,25 +141,15 @@ void EstimatorConfig::Validate() const {
   Positive("prior_std_kS", prior_std_kS);
   Positive("prior_std_B_spm", prior_std_B_spm);
   NonNegative("walk_B_spm_per_sqrt_s", walk_B_spm_per_sqrt_s);
-  if (!(min_excitation >= 0.0 && min_excitation <= 1.0)) {
-    Bad("min_excitation", min_excitation, "(must be in [0, 1])");
-  }
   Positive("excitation_memory_s", excitation_memory_s);
-  NonNegative("min_spread", min_spread);
-  NonNegative("min_creep_reach", min_creep_reach);
-  if (!(min_reach_mu_fraction >= 0.0 && min_reach_mu_fraction <= 1.0)) {
-    Bad("min_reach_mu_fraction", min_reach_mu_fraction, "(must be in [0, 1])");
-  }
-  NonNegative("min_creep_sweep", min_creep_sweep);
   NonNegative("data_filter_s", data_filter_s);
   Positive("spread_memory_s", spread_memory_s);
-  if (change_detect_rejects < 1) Bad("change_detect_rejects", 0.0, "(must be >= 1)");
-  if (!(change_detect_weight > 0.0 && change_detect_weight <= 1.0)) {
-    Bad("change_detect_weight", change_detect_weight, "(must be in (0, 1])");
-  }
-  Positive("change_detect_threshold", change_detect_threshold);
-  if (!(mu_max_upper > 0.0 && mu_max_upper <= 2.0))
-    Bad("mu_max_upper", mu_max_upper, "(must be in (0, 2])");
+  Positive("change_cusum_k", change_cusum_k);
+  Positive("change_cusum_h", change_cusum_h);
+  Positive("mismatch_memory_s", mismatch_memory_s);
+  NonNegative("mu_max_lower", mu_max_lower);
+  if (!(mu_max_upper > mu_max_lower && mu_max_upper <= 2.0))
+    Bad("mu_max_upper", mu_max_upper, "(must be in (mu_max_lower, 2])");
   NonNegative("walk_mu0_per_sqrt_s", walk_mu0_per_sqrt_s);
   NonNegative("walk_kA_per_sqrt_s", walk_kA_per_sqrt_s);
   NonNegative("walk_kS_per_sqrt_s", walk_kS_per_sqrt_s);
@@ -158,16 +199,15 @@ void WheelRailEstimator::Reset() {
   eps_axle_.fill(eps_per_creep_);
   excite_ = 0.0;
   peak_mu_ = 0.0;
+  peak_mu_age_s_ = 0.0;
   peak_creep_ = 0.0;
-  peak_sweep_creep_ = 0.0;
-  creep_mean_.fill(0.0);
-  creep_var_.fill(0.0);
-  mu_mean_.fill(0.0);
-  mu_var_.fill(0.0);
   spread_mean_ = 0.0;
   spread_var_ = 0.0;
-  gate_rejects_ = 0;
-  innov_mean_ = 0.0;
+  cusum_pos_ = cusum_neg_ = 0.0;
+  mismatch_var_ = 0.0;
+  residual_ms_ = 0.0;
+  residual_var_ = 0.0;
+  samples_used_ = 0;
   fit_mu_max_ = 0.0;
   fit_creep_opt_ = 0.0;
   ident_acc_s_ = 0.0;
@@ -424,9 +464,15 @@ void WheelRailEstimator::Forget(double dt) {
   InflateCovariance(dt);
   const double decay = std::exp(-dt / config_.excitation_memory_s);
   peak_creep_ *= decay;
-  peak_sweep_creep_ *= decay;
   excite_ *= decay;
-  peak_mu_ *= decay;
+  peak_mu_age_s_ += dt;
+}
+
+double WheelRailEstimator::BoundAgeStd() const {
+  // The rail may have changed since the bound was measured, at the rate the fit's random walk
+  // allows: σ² grows as (walk of μ0 · μ_max/μ0)² per second, the fit's own rate for μ_max.
+  const double scale = fit_mu_max_ > 0.0 && th_[0] > 0.0 ? fit_mu_max_ / th_[0] : 1.0;
+  return config_.walk_mu0_per_sqrt_s * scale * std::sqrt(peak_mu_age_s_);
 }
 
 void WheelRailEstimator::InflateCovariance(double dt) {
@@ -451,20 +497,19 @@ void WheelRailEstimator::ChangeDetected() {
   constexpr std::size_t n = kParams;
   const auto sd = PriorStd();
   for (std::size_t a = 0; a < n; ++a) pth_[a * n + a] += 0.25 * sd[a] * sd[a];
-  // The health memories describe the data of the old rail: a creep reached there says nothing
-  // about the peak of the new one. Kept, they let a fit count for up to excitation_memory_s
-  // on data of another condition (twin demo, wet -> dry at 24 s: the wet phase's creeps of
-  // 0.078 held the creep reach of the dry fit (s_opt 0.05) above 0.8 until 31 s, then it fell
-  // below and the estimate jumped from the fit, 0.40, to the interval [0.42, 0.6] as
-  // 0.51 +- 0.045). The held peaks restart from the present data (at most the axles' creep
-  // now, on the new rail): the new rail's data earn the health again.
-  double now = 0.0;
-  for (std::size_t i = 0; i < vehicle_.axle_count; ++i) {
-    const Observer& o = obs_[i];
-    if (o.init && o.lp_init && o.s_lp * o.f_lp > 0.0) now = std::max(now, std::fabs(o.s_lp));
-  }
-  peak_creep_ = std::min(peak_creep_, now);
-  peak_sweep_creep_ = std::min(peak_sweep_creep_, now);
+  // The held peaks describe the data of the old rail: a creep or an adhesion reached there says
+  // nothing about the new one (a bound of 0.5 from dry rail held over wet rail would be a
+  // confidently wrong posterior). They restart from the present data (docs/estimator.md,
+  // "Change detection").
+  // They restart empty and are rebuilt from data taken after the low-pass has forgotten the
+  // old rail (3 time constants, since_change_s_).
+  peak_creep_ = 0.0;
+  peak_mu_ = 0.0;
+  peak_mu_age_s_ = 0.0;
+  since_change_s_ = 0.0;
+  excite_ = fit_mu_max_ > 0.0 ? peak_mu_ / fit_mu_max_ : 0.0;
+  cusum_pos_ = cusum_neg_ = 0.0;
+  samples_used_ = 0;
   ++est_.counters.changes_detected;
 }
 
@@ -473,6 +518,7 @@ void WheelRailEstimator::Identify(double dt) {
   // Forgetting: random walk of θ, covariance capped at the prior (never more ignorant than the
   // prior: scaling row and column keeps the matrix positive semi-definite).
   Forget(dt);
+  since_change_s_ += dt;
   if (!v_init_ || std::fabs(v_) < config_.min_speed_mps) return;
   const double r = vehicle_.wheel_radius_m;
   UpdateLoads();
@@ -518,8 +564,11 @@ void WheelRailEstimator::Identify(double dt) {
   // Spread of the highest axle μ_used over the excitation memory (exponentially weighted mean
   // and variance): one operating point, however close to the limit, cannot locate the peak.
   double mu_hi = 0.0;
+  double active = 0.0;  // axles with data this step
   for (std::size_t i = 0; i < vehicle_.axle_count; ++i) {
-    if (obs_[i].init) mu_hi = std::max(mu_hi, std::fabs(obs_[i].f) / (2.0 * load_[i]));
+    if (!obs_[i].init) continue;
+    mu_hi = std::max(mu_hi, std::fabs(obs_[i].f) / (2.0 * load_[i]));
+    if (obs_[i].lp_init) active += 1.0;
   }
   const double alpha = 1.0 - std::exp(-dt / config_.spread_memory_s);
   const double dm = mu_hi - spread_mean_;
@@ -534,31 +583,28 @@ void WheelRailEstimator::Identify(double dt) {
     const double two_q = 2.0 * load_[i];
     const double eps_c = eps_axle_[i];
     const double mu = o.f_lp / two_q;
-    excite_ = std::max(excite_, std::fabs(mu) / mu_ref);
-    peak_mu_ = std::max(peak_mu_, std::fabs(mu));
-    // The axle's own creep over the spread memory (exponentially weighted mean and variance):
-    // an axle whose creep sweeps a range (the adaptive control's search, an anti-slip cycle)
-    // traces its own curve; axles each held at one operating point do not, and their pooled
-    // data look saturating where the axles merely differ (rail, load, lateral creep).
-    // A creep that jumps at constant μ (rail changing under an axle held at constant torque) is
-    // no sweep of one curve: the axle's μ must vary with it (min_spread, as for the vehicle).
-    const double ds_axle = std::fabs(s) - creep_mean_[i];
-    creep_mean_[i] += alpha * ds_axle;
-    creep_var_[i] = (1.0 - alpha) * (creep_var_[i] + alpha * ds_axle * ds_axle);
-    const double dmu_axle = std::fabs(mu) - mu_mean_[i];
-    mu_mean_[i] += alpha * dmu_axle;
-    mu_var_[i] = (1.0 - alpha) * (mu_var_[i] + alpha * dmu_axle * dmu_axle);
-    // Creep reached in the direction of the force while the axle transmits at least half the
-    // fitted μ_max: data past the fitted optimum locate it.
-    if (s * mu > 0.0 && std::fabs(mu) >= 0.5 * mu_ref) {
-      peak_creep_ = std::max(peak_creep_, std::min(std::fabs(s), 1.0));
-      if (std::sqrt(creep_var_[i]) >= config_.min_creep_sweep * creep_mean_[i] &&
-          std::sqrt(mu_var_[i]) >= config_.min_spread * mu_ref) {
-        peak_sweep_creep_ = std::max(peak_sweep_creep_, std::min(std::fabs(s), 1.0));
+    const bool settled = since_change_s_ >= 3.0 * config_.data_filter_s;
+    if (settled) {
+      excite_ = std::max(excite_, std::fabs(mu) / mu_ref);
+      // The held bound is replaced by a datum that bounds μ_max at least as tightly as the
+      // aged one does (its value minus 2σ of each).
+      const double amu_now = std::fabs(mu);
+      if (amu_now - 2.0 * config_.model_noise_mu >= peak_mu_ - 2.0 * BoundAgeStd()) {
+        peak_mu_ = amu_now;
+        peak_mu_age_s_ = 0.0;
       }
     }
-    if (s * mu <= 0.0 || std::fabs(s) < 1e-4 || std::fabs(s) > 0.3) continue;
-    const double as = std::fabs(s), amu = std::fabs(mu), av = std::fabs(v_);
+    // Creep reached in the direction of the force while the axle transmits at least half the
+    // fitted μ_max: how far the data have come along the curve (RefreshOutputs: the fit's
+    // extrapolation beyond them).
+    if (settled && s * mu > 0.0 && std::fabs(mu) >= 0.5 * mu_ref) {
+      peak_creep_ = std::max(peak_creep_, std::min(std::fabs(s), 1.0));
+    }
+    if (s * mu <= 0.0 || std::fabs(s) < 1e-4) continue;
+    // Creeps beyond 0.3 (a wheel spinning on a rail much slipperier than the torque) do not
+    // shape the fit, but they are evidence for the change detector (at 0.3).
+    const bool fit_datum = std::fabs(s) <= 0.3;
+    const double as = std::min(std::fabs(s), 0.3), amu = std::fabs(mu), av = std::fabs(v_);
     const contact::PolachParameters p = WithTheta(config_.prior, th_);
     const double h = CurveMuEps(p, as, av, eps_c);
     std::array<double, n> H{};
@@ -571,33 +617,41 @@ void WheelRailEstimator::Identify(double dt) {
     const double ds = 1e-3 * as + 1e-7;
     const double dmu_ds = (CurveMuEps(p, as + ds, av, eps_c) - h) / ds;
     const double sigma_s = std::sqrt(pv_ + o.p11 * r * r) / av;
-    const double R = o.p22 / (two_q * two_q) + config_.model_noise_mu * config_.model_noise_mu +
-                     dmu_ds * dmu_ds * sigma_s * sigma_s;
+    const double R0 = o.p22 / (two_q * two_q) + config_.model_noise_mu * config_.model_noise_mu +
+                      dmu_ds * dmu_ds * sigma_s * sigma_s;
     std::array<double, n> PH{};
-    double S = R;
+    double HPH = 0.0;
     for (std::size_t a = 0; a < n; ++a) {
       for (std::size_t b = 0; b < n; ++b) PH[a] += pth_[a * n + b] * H[b];
-      S += H[a] * PH[a];
+      HPH += H[a] * PH[a];
     }
+    // The measurement variance includes the model mismatch estimated from the innovations
+    // themselves (config mismatch_memory_s): the plant is not a Polach curve on a rigid
+    // wheelset, and a filter that believed it was would be confidently wrong (σ) and see a
+    // change in every systematic residual (the detector).
+    const double R = R0 + mismatch_var_;
+    const double S = HPH + R;
     const double nu = amu - h;
-    if (nu * nu > 36.0 * S) {
-      // Inconsistent with the current fit. A few in a row on any axle: a transient. Many in a
-      // row: the rail has changed faster than the random walk allows. Then the covariance is
-      // inflated towards the prior so that the new data take over at once (change detection).
-      if (++gate_rejects_ >= config_.change_detect_rejects) {
-        gate_rejects_ = 0;
-        ChangeDetected();
-      }
+    const double z = nu / std::sqrt(S);
+    const double g = config_.outlier_gate_sigma;
+    const double w = std::min(1.0, dt / (config_.mismatch_memory_s * active));
+    const bool outlier = z * z > g * g;
+    // Change detection: two-sided CUSUM on z, clipped to the gate (an outlier weighs no more
+    // than a datum at the gate; a changed rail gives a run of them).
+    const double zc = std::clamp(z, -g, g);
+    if (!outlier) {
+      mismatch_var_ += w * (std::max(0.0, nu * nu - HPH - R0) - mismatch_var_);
+      residual_ms_ += w * (nu * nu - residual_ms_);
+      residual_var_ += w * (std::max(0.0, nu * nu - HPH) - residual_var_);
+    }
+    cusum_pos_ = std::max(0.0, cusum_pos_ + zc - config_.change_cusum_k);
+    cusum_neg_ = std::max(0.0, cusum_neg_ - zc - config_.change_cusum_k);
+    if (cusum_pos_ > config_.change_cusum_h || cusum_neg_ > config_.change_cusum_h) {
+      ChangeDetected();
       continue;
     }
-    gate_rejects_ = 0;
-    // Bias detector: exponentially weighted mean of the normalised innovations. A steady rail
-    // gives a zero-mean, unit-variance sequence; a change gives a run of one sign.
-    innov_mean_ += config_.change_detect_weight * (nu / std::sqrt(S) - innov_mean_);
-    if (std::fabs(innov_mean_) > config_.change_detect_threshold) {
-      innov_mean_ = 0.0;
-      ChangeDetected();
-    }
+    if (outlier || !fit_datum) continue;
+    ++samples_used_;
     for (std::size_t a = 0; a < n; ++a) th_[a] += PH[a] / S * nu;
     for (std::size_t a = 0; a < n; ++a) {
       for (std::size_t b = 0; b < n; ++b) pth_[a * n + b] -= PH[a] * PH[b] / S;
@@ -649,66 +703,79 @@ void WheelRailEstimator::RefreshOutputs() {
   }
   fit_mu_max_ = opt.mu_max;
   fit_creep_opt_ = s0;
-  est_.mu_max = opt.mu_max;
-  est_.mu_max_std = std::sqrt(std::max(var, 0.0));
-  est_.creep_opt = s0;
-  est_.creep_opt_std = std::sqrt(std::max(var_s, 0.0));
+  est_.mu_max_fit = opt.mu_max;
   est_.excitation = excite_;
-
   est_.excitation_spread =
       fit_mu_max_ > 0.0 ? std::sqrt(std::max(spread_var_, 0.0)) / fit_mu_max_ : 0.0;
   est_.creep_reach = s0 > 0.0 ? peak_creep_ / s0 : 0.0;
-  // The creep has come to the peak when it reached min_creep_reach × s_opt, or where the fitted
-  // curve is flat-topped, when the fit at the creep reached by an axle sweeping its own curve is
-  // within 1 - min_reach_mu_fraction of μ_max. On the named sets 0.8 s_opt is 99.2-99.7 % of
-  // μ_max; a fit with a plateau (B at its lower bound; the twin demo's second dry phase: s_opt
-  // 0.050 against a true 0.033 while μ_max is within 0.03) puts its s_opt beyond data that are
-  // at the peak: there μ_max, not s_opt, is what the data fix. Only a swept axle counts for
-  // this rule: axles held each at one operating point (constant torque) with different rail
-  // under them are matched by a plateau through their points (start-curves-rain).
-  est_.reach_mu_fraction = (m0 > 0.0 && peak_sweep_creep_ > 0.0)
-                               ? CurveMu(p, std::min(peak_sweep_creep_, s0), v) / m0
-                               : 0.0;
-  const bool reached = est_.creep_reach >= config_.min_creep_reach ||
-                       est_.reach_mu_fraction >= config_.min_reach_mu_fraction;
-  const bool excited =
-      excite_ >= config_.min_excitation && est_.excitation_spread >= config_.min_spread && reached;
-  if (est_.counters.axle_samples == 0 || !v_init_) {
+  est_.samples_used = samples_used_;
+  est_.residual_rms = std::sqrt(std::max(residual_ms_, 0.0));
+
+  // The published μ_max is the posterior given the fit and the data's lower bound, on a prior
+  // wide enough for every rail (docs/estimator.md, "Published μ_max"). The fit enters with its
+  // linearised σ, the model mismatch of one datum, and its extrapolation: the part of the fitted
+  // μ_max above the fitted curve at the highest creep the data have reached. Data on the rising
+  // branch only are matched by curves whose peak lies anywhere above them, so what the fit adds
+  // there is taken as uncertain by as much as it adds; data that have come to the peak leave
+  // nothing to extrapolate. No threshold switches between the fit and a bound: both always
+  // enter, each with its weight, so the estimate moves continuously with the evidence.
+  const double reached = std::min(peak_creep_, s0);
+  const double extrap = std::max(0.0, m0 - CurveMu(p, reached, v));
+  est_.extrapolation = extrap;
+  // The bound's own noise: the scatter of the (low-passed) data about the fit, which holds the
+  // observers' force noise as the data have it (the observer's instantaneous force variance
+  // overstates it for data low-passed over data_filter_s).
+  const double bound_var =
+      config_.model_noise_mu * config_.model_noise_mu + residual_var_ + std::pow(BoundAgeStd(), 2);
+  // A fit whose μ_max lies below adhesion the data have shown contradicts them: either the fit
+  // is wrong (the plant's curve is not a Polach curve; the fit follows the latest data) or the
+  // bound is (the rail has changed and the fit has followed). Until the data decide, both are
+  // uncertain by the amount of the contradiction. Beyond the gate (outlier_gate_sigma of the
+  // two together) the fit has moved too far from data it had agreed with for one rail: a
+  // change (the fit can follow a change within a few data, before the innovations show it).
+  const double own_var = std::max(var, 0.0) + mismatch_var_;
+  const double conflict = std::max(0.0, peak_mu_ - m0);
+  if (peak_mu_ > 0.0 && since_change_s_ >= 3.0 * config_.data_filter_s &&
+      conflict * conflict > std::pow(config_.outlier_gate_sigma, 2) * (own_var + bound_var)) {
+    ChangeDetected();
+  }
+  const double c2 = std::pow(std::max(0.0, peak_mu_ - m0), 2);
+  const double fit_var = own_var + extrap * extrap + c2;
+  const double bound_std = std::sqrt(bound_var + c2);
+  const bool has_data = est_.counters.axle_samples > 0 && v_init_;
+  est_.mu_bound = peak_mu_;
+  const MuMaxPosterior post(has_data ? fit_mu_max_ : kNoValue, std::sqrt(fit_var), peak_mu_,
+                            bound_std, config_.mu_max_lower, config_.mu_max_upper);
+  est_.mu_max = post.mean();
+  est_.mu_max_std = post.std();
+  // The optimal creepage: the fit's, uncertain also by the creep the data have not reached.
+  est_.creep_opt = s0;
+  est_.creep_opt_std = std::sqrt(std::max(var_s, 0.0) + std::pow(s0 - reached, 2));
+  // Health follows the uncertainty alone (and the data's presence): no gate on the data.
+  if (!has_data) {
     est_.health = Health::kNoData;
-  } else if (!excited || est_.mu_max_std > config_.max_confident_std) {
+  } else if (est_.mu_max_std > config_.max_confident_std) {
     est_.health = Health::kInsufficientExcitation;
   } else {
     est_.health = Health::kOk;
   }
-  if (!excited) {
-    // Data that never came near the peak bound μ_max only from below (by the adhesion used);
-    // the model fit there is extrapolation. Report the interval [peak μ_used, mu_max_upper]
-    // as mean ± 2σ instead of the fit.
-    const double lo = std::min(peak_mu_, config_.mu_max_upper);
-    est_.mu_max = 0.5 * (lo + config_.mu_max_upper);
-    est_.mu_max_std = std::max(est_.mu_max_std, 0.25 * (config_.mu_max_upper - lo));
-    est_.creep_opt_std = std::max(est_.creep_opt_std, 0.5 * s0);
-  }
-  // Excited but the fit is still loose (σ above the threshold): the fit is reported with its
-  // own wide σ, and a class only while σ is within twice the threshold.
-  // Class: the band holding μ_max; confidence = Gaussian probability mass of that band.
+  // Class: the band holding the posterior mean, with its posterior probability as the
+  // confidence; "unknown" while that band is less likely than not.
   est_.condition = "unknown";
   est_.confidence = 0.0;
-  if (excited && est_.health != Health::kNoData &&
-      est_.mu_max_std <= 2.0 * config_.max_confident_std) {
-    double upper = HUGE_VAL;
-    const double sd = std::max(est_.mu_max_std, 1e-6);
-    for (const ConditionBand& b : config_.bands) {
-      const bool last = &b == &config_.bands.back();
-      if (est_.mu_max >= b.mu_max_min || last) {
-        const double lo = last ? -HUGE_VAL : b.mu_max_min;
+  double upper = HUGE_VAL;
+  for (const ConditionBand& b : config_.bands) {
+    const bool last = &b == &config_.bands.back();
+    if (est_.mu_max >= b.mu_max_min || last) {
+      const double lo = last ? -HUGE_VAL : b.mu_max_min;
+      const double mass = post.Mass(lo, upper);
+      if (has_data && mass >= 0.5) {
         est_.condition = b.name;
-        est_.confidence =
-            NormalCdf((upper - est_.mu_max) / sd) - NormalCdf((lo - est_.mu_max) / sd);
-        break;
+        est_.confidence = mass;
       }
-      upper = b.mu_max_min;
+      break;
     }
+    upper = b.mu_max_min;
   }
 }
 
@@ -885,13 +952,9 @@ ResumeResult WheelRailEstimator::Resume(const ResumeState& state, double elapsed
   const double s_ref =
       std::isfinite(state.creep_opt) && state.creep_opt > 0.0 ? state.creep_opt : fit_creep_opt_;
   peak_creep_ = state.creep_reach * s_ref;
-  // The swept-creep memory is not part of the state: after a resume only the creep rule counts
-  // until an axle sweeps its curve again.
-  peak_sweep_creep_ = 0.0;
   spread_mean_ = peak_mu_;
   spread_var_ = std::pow(state.excitation_spread * fit_mu_max_, 2);
-  gate_rejects_ = 0;
-  innov_mean_ = 0.0;
+  cusum_pos_ = cusum_neg_ = 0.0;
   // Re-inflation for the time elapsed: the random walk of θ, exactly as every identification
   // step applies it (the rail may have changed at that rate meanwhile). The health memories are
   // kept: they describe the data behind the fit, and no data came in meanwhile (the running

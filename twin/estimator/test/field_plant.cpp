@@ -160,6 +160,7 @@ std::vector<FieldRecord> RunField(const FieldConfig& c) {
   std::vector<double> F(n, 0.0), phi(n, 0.0), meas(n, V / r), last_edge(n, 0.0), ref_edge(n, 0.0);
   std::vector<long> edge_idx(n, 0), edges(n, 0);
   std::vector<bool> above(n, false);
+  std::vector<double> above_s(n, 0.0);
   // Staggered start so that the axles do not cycle in phase.
   for (std::size_t k = 0; k < n; ++k) tcmd[k] = 5000.0 + 2000.0 * static_cast<double>(k);
 
@@ -255,11 +256,18 @@ std::vector<FieldRecord> RunField(const FieldConfig& c) {
           // cut by a quarter as the creep passes the optimum (once per passage).
           const double t_peak = opt.first * 2.0 * Q * r;
           const double rate = (1.0 - c.sawtooth_cut) * t_peak * c.sawtooth_hz;
-          if (s > opt.second && !above[k]) {
-            tcmd[k] *= c.sawtooth_cut;
+          if (s > opt.second) {
+            // Past the optimum: cut by a quarter, hold, and cut again if the creep is still
+            // beyond it after a while (a wheel that spins on a rail far slipperier than the
+            // torque: a change of rail).
+            if (!above[k] || above_s[k] >= 0.2) {
+              tcmd[k] *= c.sawtooth_cut;
+              above_s[k] = 0.0;
+            }
             above[k] = true;
+            above_s[k] += ctl_acc;
           } else {
-            if (s < opt.second) above[k] = false;
+            above[k] = false;
             tcmd[k] = std::min(tcmd[k] + rate * ctl_acc, c.max_wheel_torque_Nm);
           }
         } else {

@@ -88,42 +88,30 @@ struct EstimatorConfig {
   double identification_period_s = 0.01;  ///< parameter-update period [s], > 0
   double output_period_s = 0.05;          ///< μ_max / class refresh period [s], > 0
   double min_speed_mps = 1.0;             ///< no identification below [m/s]
-  /// Consecutive axle data outside the 6σ gate of the fit that signal a change of rail
-  /// condition (covariance inflated towards the prior).
-  std::size_t change_detect_rejects = 8;
-  /// Change detection on the bias of the normalised innovations ν/√S: weight of the
-  /// exponentially weighted mean per axle datum (0.01 ≈ 0.25 s memory at 4 axles × 100 Hz)
-  /// and the |mean| that signals a change [-] (white innovations: std ≈ √(w/2) = 0.07).
-  double change_detect_weight = 0.01;
-  double change_detect_threshold = 0.3;
-  // --- Health and classes
-  /// μ_max std above which the excitation is "insufficient" [-].
+  // --- Change detection (evidence-based): a two-sided CUSUM on the normalised innovations
+  // z = ν/√S of the axle data (S including the estimated model mismatch, below), each clipped
+  // to the gate. g⁺ = max(0, g⁺ + z − k), g⁻ = max(0, g⁻ − z − k); a change when one passes h.
+  // For independent unit-variance z the mean run length to a false alarm is about
+  // exp(2k(h + 1.166))/(2k²) data (Siegmund): 1.2e10 data (about 1 year at 4 axles × 100 Hz)
+  // at the defaults. The data are not independent (the low-pass, the controller's cycle); the
+  // measured false-alarm rate is in docs/estimator.md ("Robustness matrix").
+  double change_cusum_k = 1.0;   ///< drift k [σ], > 0
+  double change_cusum_h = 10.0;  ///< threshold h [σ], > 0
+  /// Memory of the model-mismatch estimate [s], > 0: the variance of the innovations beyond
+  /// what the filter explains (the true curve is not a Polach curve, the drive not rigid) is
+  /// tracked as an exponentially weighted mean of max(0, ν² − S₀) and added to every datum's
+  /// measurement variance, so that σ and the change detector describe the plant as it is.
+  double mismatch_memory_s = 5.0;
+  // --- Published μ_max: a posterior (docs/estimator.md, "Published μ_max")
+  /// μ_max std above which the health is "insufficient excitation" [-], > 0.
   double max_confident_std = 0.03;
-  /// The highest axle μ_used must have reached this fraction of μ_max (peak held with the time
-  /// constant below) for the estimate to count as excited [-], in [0, 1].
-  double min_excitation = 0.6;
-  double excitation_memory_s = 10.0;  ///< [s], > 0
-  /// ... and the highest axle μ_used must have varied: its standard deviation (exponentially
-  /// weighted, memory spread_memory_s) must be at least this fraction of μ_max [-]. A constant
-  /// operating point cannot tell where the peak is, whatever the fit says.
-  double min_spread = 0.03;
-  double spread_memory_s = 2.0;  ///< [s], > 0
-  /// ... and some axle's creepage (peak held over excitation_memory_s) must have reached this
-  /// fraction of the fitted optimal creepage [-], >= 0. Data on the rising branch only (however
-  /// close to the limit in μ) are matched by curves whose peak is anywhere above them; the peak
-  /// is located only once the creep has come to it.
-  double min_creep_reach = 0.8;
-  /// ... or the fitted curve at the held creep (up to s_opt) of an axle sweeping its curve
-  /// (min_creep_sweep) must have reached this fraction of μ_max [-], in [0, 1] (1: off). Either
-  /// rule counts. On a flat-topped fit s_opt is loose while μ_max is not: 0.99 is what 0.7 s_opt
-  /// gives on the named sets (0.8 s_opt: 0.992-0.997).
-  double min_reach_mu_fraction = 0.99;
-  /// An axle counts for min_reach_mu_fraction only while its own creep sweeps a range: the
-  /// standard deviation of its creep over spread_memory_s at least this fraction of the mean
-  /// and that of its μ_used at least min_spread of μ_max [-], >= 0.
-  double min_creep_sweep = 0.25;
-  /// Highest plausible μ_max [-]: without excitation μ_max is reported as the interval
-  /// [highest μ_used, mu_max_upper] (mean ± 2σ).
+  /// Memory of the held peaks of the data (highest axle μ_used, highest creep at >= half the
+  /// fitted μ_max) [s], > 0: they bound μ_max from below and say how far the fit extrapolates.
+  double excitation_memory_s = 10.0;
+  double spread_memory_s = 2.0;  ///< memory of Estimate::excitation_spread [s], > 0
+  /// The prior of μ_max is uniform on [mu_max_lower, mu_max_upper] [-]: wide enough for every
+  /// rail from a leaf film (0.05) to dry rail (0.5). 0 <= lower < upper <= 2.
+  double mu_max_lower = 0.02;
   double mu_max_upper = 0.6;
   /// Classes by μ_max, any order. Defaults (docs/estimator.md): dry >= 0.32, wet >= 0.15,
   /// low >= 0.08, very_low below.
@@ -190,7 +178,11 @@ struct Estimate {
   double excitation = 0.0;                   ///< held peak of max μ_used / μ_max [-]
   double excitation_spread = 0.0;            ///< std of max μ_used over the memory / μ_max [-]
   double creep_reach = 0.0;                  ///< held peak of the axle creepage / fitted s_opt [-]
-  double reach_mu_fraction = 0.0;     ///< fitted μ at that held creep (<= s_opt) / μ_max [-]
+  double mu_max_fit = kNoValue;              ///< the fit's own μ_max (before the posterior) [-]
+  double extrapolation = 0.0;         ///< fit's μ_max − fit at the highest creep reached [-]
+  double mu_bound = 0.0;              ///< lower bound from the data (held peak μ_used) [-]
+  std::uint64_t samples_used = 0;     ///< axle data in the fit since the last change [-]
+  double residual_rms = 0.0;          ///< rms innovation of the axle data (EW, mismatch memory) [-]
   std::string condition = "unknown";  ///< a band name or "unknown"
   double confidence = 0.0;            ///< probability of `condition` [0, 1]
   Health health = Health::kNoData;
@@ -237,6 +229,26 @@ struct ResumeResult {
   std::string reason;  ///< why not (empty when resumed)
   /// Standard deviations of θ after the re-inflation for the elapsed time [μ0, k_A, k_S, B].
   std::array<double, kParams> params_std{};
+};
+
+/// The posterior of μ_max that the estimator publishes (docs/estimator.md, "Published μ_max"):
+/// a uniform prior on [lower, upper], the fit's μ_max as a Gaussian measurement
+/// N(fit_mu, fit_std²) (fit_std = inf: no fit), and the data's lower bound
+/// μ_max >= bound measured with std bound_std > 0 (likelihood Φ((μ − bound)/bound_std)).
+/// Evaluated on a grid of 241 points over the support; mean and std are its moments, and
+/// Mass(lo, hi) the posterior probability of [lo, hi).
+class MuMaxPosterior {
+ public:
+  MuMaxPosterior(double fit_mu, double fit_std, double bound, double bound_std, double lower,
+                 double upper);
+  double mean() const { return mean_; }
+  double std() const { return std_; }
+  double Mass(double lo, double hi) const;
+
+ private:
+  static constexpr std::size_t kGrid = 241;
+  std::array<double, kGrid> x_{}, w_{};
+  double mean_ = 0.0, std_ = 0.0;
 };
 
 class WheelRailEstimator {
@@ -295,6 +307,8 @@ class WheelRailEstimator {
   void ChangeDetected();
   /// P += diag(walk²)·dt, each variance capped at the prior's.
   void InflateCovariance(double dt);
+  /// Growth of the held bound's uncertainty with its age [-].
+  double BoundAgeStd() const;
   void RefreshOutputs();
   double CurveMuEps(const contact::PolachParameters& p, double creep, double speed_mps,
                     double eps_per_creep) const;
@@ -319,14 +333,17 @@ class WheelRailEstimator {
   std::array<double, kParams> th_{};
   std::array<double, kParams * kParams> pth_{};
   double excite_ = 0.0;
-  double peak_mu_ = 0.0;
-  double peak_creep_ = 0.0;
-  double peak_sweep_creep_ = 0.0;  // held peak creep of axles sweeping their curve
-  std::array<double, kMaxAxles> creep_mean_{}, creep_var_{};  // per-axle creep, EW
-  std::array<double, kMaxAxles> mu_mean_{}, mu_var_{};        // per-axle μ_used, EW
+  double peak_mu_ = 0.0;     // held peak of the axles' μ_used (lower bound of μ_max)
+  double peak_creep_ = 0.0;  // held peak creep of axles at >= half the fitted μ_max
   double spread_mean_ = 0.0, spread_var_ = 0.0;
-  std::size_t gate_rejects_ = 0;
-  double innov_mean_ = 0.0;
+  double cusum_pos_ = 0.0, cusum_neg_ = 0.0;  // change detector
+  double mismatch_var_ = 0.0;                 // model-mismatch variance of a datum [-²]
+  double residual_ms_ = 0.0;                  // mean square innovation [-²]
+  double residual_var_ = 0.0;                 // innovation variance beyond HPH' [-²]
+  std::uint64_t samples_used_ = 0;
+  double since_change_s_ = 1e9;
+  double peak_mu_age_s_ =
+      0.0;  // age of the held bound peak_mu_ [s]  // time since the last detected change [s]
   double fit_mu_max_ = 0.0;  // μ_max and s_opt of the current fit (before health rules)
   double fit_creep_opt_ = 0.0;
   double ident_acc_s_ = 0.0;
