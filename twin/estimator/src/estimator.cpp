@@ -147,6 +147,10 @@ void EstimatorConfig::Validate() const {
   Positive("change_cusum_k", change_cusum_k);
   Positive("change_cusum_h", change_cusum_h);
   Positive("mismatch_memory_s", mismatch_memory_s);
+  Positive("bound_filter_s", bound_filter_s);
+  if (!(fit_use_knee > 0.0 && fit_use_knee <= 1.0)) {
+    Bad("fit_use_knee", fit_use_knee, "(must be in (0, 1])");
+  }
   NonNegative("mu_max_lower", mu_max_lower);
   if (!(mu_max_upper > mu_max_lower && mu_max_upper <= 2.0))
     Bad("mu_max_upper", mu_max_upper, "(must be in (mu_max_lower, 2])");
@@ -207,6 +211,7 @@ void WheelRailEstimator::Reset() {
   mismatch_var_ = 0.0;
   residual_ms_ = 0.0;
   residual_var_ = 0.0;
+  bound_noise_var_ = 0.0;
   samples_used_ = 0;
   fit_mu_max_ = 0.0;
   fit_creep_opt_ = 0.0;
@@ -413,6 +418,7 @@ void WheelRailEstimator::FilterData(double dt) {
   const double r = vehicle_.wheel_radius_m;
   // First-order low-pass, backward Euler (dt / (τ + dt)): no exp per sample.
   const double b = config_.data_filter_s > 0.0 ? dt / (config_.data_filter_s + dt) : 1.0;
+  const double bb = dt / (config_.bound_filter_s + dt);
   for (std::size_t i = 0; i < vehicle_.axle_count; ++i) {
     Observer& o = obs_[i];
     if (!o.init) continue;
@@ -420,10 +426,12 @@ void WheelRailEstimator::FilterData(double dt) {
     if (!o.lp_init) {
       o.s_lp = s;
       o.f_lp = o.f;
+      o.f_bound = o.f;
       o.lp_init = true;
     } else {
       o.s_lp += b * (s - o.s_lp);
       o.f_lp += b * (o.f - o.f_lp);
+      o.f_bound += bb * (o.f - o.f_bound);
     }
   }
 }
@@ -588,7 +596,12 @@ void WheelRailEstimator::Identify(double dt) {
       excite_ = std::max(excite_, std::fabs(mu) / mu_ref);
       // The held bound is replaced by a datum that bounds μ_max at least as tightly as the
       // aged one does (its value minus 2σ of each).
-      const double amu_now = std::fabs(mu);
+      const double amu_now = std::fabs(o.f_bound) / two_q;
+      // The data's own short-term scatter about the bound's low-pass (force noise, the torsion
+      // mode): what the held peak's noise is made of.
+      const double d = (std::fabs(o.f_lp) - std::fabs(o.f_bound)) / two_q;
+      bound_noise_var_ +=
+          std::min(1.0, dt / (config_.mismatch_memory_s * active)) * (d * d - bound_noise_var_);
       if (amu_now - 2.0 * config_.model_noise_mu >= peak_mu_ - 2.0 * BoundAgeStd()) {
         peak_mu_ = amu_now;
         peak_mu_age_s_ = 0.0;
@@ -722,11 +735,12 @@ void WheelRailEstimator::RefreshOutputs() {
   const double reached = std::min(peak_creep_, s0);
   const double extrap = std::max(0.0, m0 - CurveMu(p, reached, v));
   est_.extrapolation = extrap;
-  // The bound's own noise: the scatter of the (low-passed) data about the fit, which holds the
-  // observers' force noise as the data have it (the observer's instantaneous force variance
-  // overstates it for data low-passed over data_filter_s).
-  const double bound_var =
-      config_.model_noise_mu * config_.model_noise_mu + residual_var_ + std::pow(BoundAgeStd(), 2);
+  // The held peak is the largest of many noisy data: it exceeds the adhesion in use by about
+  // two of their σ (the expected largest of 20 to 50 independent normal deviates is 1.9 to
+  // 2.2 σ), so the bound is the peak less 2σ, with that σ and the bound's age as its own.
+  const double noise_var = config_.model_noise_mu * config_.model_noise_mu + bound_noise_var_;
+  const double bound = std::max(0.0, peak_mu_ - 2.0 * std::sqrt(noise_var));
+  const double bound_var = noise_var + std::pow(BoundAgeStd(), 2);
   // A fit whose μ_max lies below adhesion the data have shown contradicts them: either the fit
   // is wrong (the plant's curve is not a Polach curve; the fit follows the latest data) or the
   // bound is (the rail has changed and the fit has followed). Until the data decide, both are
@@ -734,20 +748,39 @@ void WheelRailEstimator::RefreshOutputs() {
   // two together) the fit has moved too far from data it had agreed with for one rail: a
   // change (the fit can follow a change within a few data, before the innovations show it).
   const double own_var = std::max(var, 0.0) + mismatch_var_;
-  const double conflict = std::max(0.0, peak_mu_ - m0);
-  if (peak_mu_ > 0.0 && since_change_s_ >= 3.0 * config_.data_filter_s &&
+  const double conflict = std::max(0.0, bound - m0);
+  if (bound > 0.0 && since_change_s_ >= 3.0 * config_.data_filter_s &&
       conflict * conflict > std::pow(config_.outlier_gate_sigma, 2) * (own_var + bound_var)) {
     ChangeDetected();
   }
-  const double c2 = std::pow(std::max(0.0, peak_mu_ - m0), 2);
+  const double c2 = peak_mu_ > 0.0 ? conflict * conflict : 0.0;
   const double fit_var = own_var + extrap * extrap + c2;
   const double bound_std = std::sqrt(bound_var + c2);
   const bool has_data = est_.counters.axle_samples > 0 && v_init_;
-  est_.mu_bound = peak_mu_;
-  const MuMaxPosterior post(has_data ? fit_mu_max_ : kNoValue, std::sqrt(fit_var), peak_mu_,
-                            bound_std, config_.mu_max_lower, config_.mu_max_upper);
-  est_.mu_max = post.mean();
-  est_.mu_max_std = post.std();
+  est_.mu_bound = peak_mu_ > 0.0 ? bound : 0.0;
+  // Two hypotheses: the fit has located the peak (H1: the posterior given the fit and the
+  // bound), or it has not (H0: the bound and the prior alone). A fit can bend at data far below
+  // the true peak (a curve through points low on the rising branch, lateral creep in a curve,
+  // a constant operating point): then only the bound is evidence. H1's weight is the
+  // probability that the data have used at least fit_use_knee of the fitted μ_max, from the
+  // bound and its uncertainty: continuous in the data, no switch.
+  const MuMaxPosterior post1(has_data ? fit_mu_max_ : kNoValue, std::sqrt(fit_var), est_.mu_bound,
+                             bound_std, config_.mu_max_lower, config_.mu_max_upper);
+  const MuMaxPosterior post0(kNoValue, 1.0, est_.mu_bound, bound_std, config_.mu_max_lower,
+                             config_.mu_max_upper);
+  double w1 = 0.0;
+  if (has_data && m0 > 0.0) {
+    const double su = std::sqrt(bound_std * bound_std + fit_var) / m0;
+    w1 = NormalCdf((est_.mu_bound / m0 - config_.fit_use_knee) / su);
+  }
+  est_.fit_weight = w1;
+  est_.mu_max = w1 * post1.mean() + (1.0 - w1) * post0.mean();
+  const double m2 = w1 * (std::pow(post1.std(), 2) + std::pow(post1.mean(), 2)) +
+                    (1.0 - w1) * (std::pow(post0.std(), 2) + std::pow(post0.mean(), 2));
+  est_.mu_max_std = std::sqrt(std::max(m2 - est_.mu_max * est_.mu_max, 0.0));
+  auto mass = [&](double lo, double hi) {
+    return w1 * post1.Mass(lo, hi) + (1.0 - w1) * post0.Mass(lo, hi);
+  };
   // The optimal creepage: the fit's, uncertain also by the creep the data have not reached.
   est_.creep_opt = s0;
   est_.creep_opt_std = std::sqrt(std::max(var_s, 0.0) + std::pow(s0 - reached, 2));
@@ -760,7 +793,8 @@ void WheelRailEstimator::RefreshOutputs() {
     est_.health = Health::kOk;
   }
   // Class: the band holding the posterior mean, with its posterior probability as the
-  // confidence; "unknown" while that band is less likely than not.
+  // confidence, while the health is ok; "unknown" otherwise (or while that band is less likely
+  // than not).
   est_.condition = "unknown";
   est_.confidence = 0.0;
   double upper = HUGE_VAL;
@@ -768,10 +802,10 @@ void WheelRailEstimator::RefreshOutputs() {
     const bool last = &b == &config_.bands.back();
     if (est_.mu_max >= b.mu_max_min || last) {
       const double lo = last ? -HUGE_VAL : b.mu_max_min;
-      const double mass = post.Mass(lo, upper);
-      if (has_data && mass >= 0.5) {
+      const double m = mass(lo, upper);
+      if (est_.health == Health::kOk && m >= 0.5) {
         est_.condition = b.name;
-        est_.confidence = mass;
+        est_.confidence = m;
       }
       break;
     }
@@ -947,6 +981,8 @@ ResumeResult WheelRailEstimator::Resume(const ResumeState& state, double elapsed
   fit_creep_opt_ = opt.creep_opt;
   excite_ = state.excitation;
   peak_mu_ = state.excitation * fit_mu_max_;
+  // The bound is as old as the state: it ages like the fit (BoundAgeStd).
+  peak_mu_age_s_ = elapsed_s;
   // The creep reach is relative to the optimal creepage the estimate reported, where given
   // (it depends on the speed, which a latched estimate does not carry).
   const double s_ref =

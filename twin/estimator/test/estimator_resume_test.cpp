@@ -106,8 +106,10 @@ TEST(EstimatorResume, UncertaintyGrowsWithTheTimeSinceTheStateAndTheFitIsKept) {
     const Estimate first = Feed(resumed, run, kSplit_s, 1e9);
     std::printf("elapsed %.0f s: mu_max %.4f +- %.4f (%s, %s)\n", elapsed, first.mu_max,
                 first.mu_max_std, HealthName(first.health), first.condition.c_str());
-    // The fit itself (not the prior interval), however old: the health memories are kept.
-    EXPECT_LE(std::fabs(first.mu_max - last.mu_max), 0.02) << elapsed;
+    // The fit itself is kept however old (latched knowledge): the fit's μ_max within 0.02, and
+    // the published posterior (fit, aged bound and prior) within one of its σ of the last.
+    EXPECT_LE(std::fabs(first.mu_max_fit - last.mu_max_fit), 0.02) << elapsed;
+    EXPECT_LE(std::fabs(first.mu_max - last.mu_max), first.mu_max_std) << elapsed;
     EXPECT_NE(first.health, Health::kNoData);
     if (elapsed == 0.0) {
       EXPECT_NEAR(first.mu_max_std, last.mu_max_std, 0.002);

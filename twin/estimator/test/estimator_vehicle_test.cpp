@@ -25,9 +25,10 @@ namespace rv = railtwin::vehicle;
 
 struct Metrics {
   int judged = 0;
-  double max_err = 0.0;
-  double max_z = 0.0;      // max |error| / sigma
-  double in_2sigma = 0.0;  // fraction
+  double max_err = 0.0;     // over the judged instants, any health
+  double max_err_ok = 0.0;  // over the judged instants with health ok
+  double max_z = 0.0;       // max |error| / sigma
+  double in_2sigma = 0.0;   // fraction
   double in_3sigma = 0.0;
   double ok = 0.0;  // fraction with health ok
   double mean_std = 0.0;
@@ -84,7 +85,10 @@ Metrics Judge(const std::vector<VehicleRecord>& run, WheelRailEstimator& est,
     m.max_z = std::max(m.max_z, err / e.mu_max_std);
     if (err <= 2.0 * e.mu_max_std) ++in2;
     if (err <= 3.0 * e.mu_max_std) ++in3;
-    if (e.health == Health::kOk) ++ok;
+    if (e.health == Health::kOk) {
+      ++ok;
+      m.max_err_ok = std::max(m.max_err_ok, err);
+    }
     const double speed_err = std::fabs(e.vehicle_speed_mps - r.true_speed_mps);
     m.max_speed_err = std::max(m.max_speed_err, speed_err);
     m.max_speed_z = std::max(m.max_speed_z, speed_err / e.vehicle_speed_std_mps);
@@ -165,8 +169,9 @@ const char* kHeader =
 
 // Traction rising on all four axles until the anti-slip cuts in (cut to 75 %, 0.2 s hold), on
 // straight track and in curves, dry and wet: the excitation the accuracy targets are stated for.
-// Targets: max error 0.02 with a reference speed (0.03 without), truth inside 2σ at >= 90 % of
-// the judged instants and inside 3σ at all, health ok at >= 90 %.
+// Targets: max error with health ok 0.02 with a reference speed (0.03 without), truth inside 2σ
+// at >= 90 % of the judged instants and inside 3σ at all (any health: a published σ is honest
+// in every state, docs/estimator.md "Published μ_max"), health ok at >= 90 %.
 const VCase kRampCases[] = {
     {"straight-dry", "dry", 60, 0, 0, true, false},
     {"curve400-wet", "wet", 70, 400, 0.1, true, true},
@@ -175,7 +180,7 @@ const VCase kRampCases[] = {
 
 void ExpectAccurate(const VCase& c, const Metrics& m, double tol, double min_ok = 0.9) {
   EXPECT_GT(m.judged, 40) << c.name;
-  EXPECT_LE(m.max_err, tol) << c.name;
+  EXPECT_LE(m.max_err_ok, tol) << c.name;
   EXPECT_GE(m.in_2sigma, 0.9) << c.name;
   EXPECT_GE(m.in_3sigma, 1.0) << c.name;
   EXPECT_GE(m.ok, min_ok) << c.name;

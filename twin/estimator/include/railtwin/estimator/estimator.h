@@ -112,6 +112,15 @@ struct EstimatorConfig {
   /// The prior of μ_max is uniform on [mu_max_lower, mu_max_upper] [-]: wide enough for every
   /// rail from a leaf film (0.05) to dry rail (0.5). 0 <= lower < upper <= 2.
   double mu_max_lower = 0.02;
+  /// Time constant of the low-pass on each axle's force whose held peak bounds μ_max from below
+  /// [s], > 0. A peak of single data would be a peak of their noise (and of the torsion mode of
+  /// an elastic drive): held over many data, that is several σ above the adhesion in use.
+  double bound_filter_s = 0.1;
+  /// The fit counts as having located the peak with the probability that the data have used at
+  /// least this fraction of the fitted μ_max [-], in (0, 1]; otherwise only the bound and the
+  /// prior are evidence. Polach curves are within 1 % of their peak from 0.7 s_opt on (the
+  /// named sets), where they use 0.8 of it or more at 0.4 s_opt.
+  double fit_use_knee = 0.7;
   double mu_max_upper = 0.6;
   /// Classes by μ_max, any order. Defaults (docs/estimator.md): dry >= 0.32, wet >= 0.15,
   /// low >= 0.08, very_low below.
@@ -181,6 +190,7 @@ struct Estimate {
   double mu_max_fit = kNoValue;              ///< the fit's own μ_max (before the posterior) [-]
   double extrapolation = 0.0;         ///< fit's μ_max − fit at the highest creep reached [-]
   double mu_bound = 0.0;              ///< lower bound from the data (held peak μ_used) [-]
+  double fit_weight = 0.0;            ///< probability that the fit has located the peak [-]
   std::uint64_t samples_used = 0;     ///< axle data in the fit since the last change [-]
   double residual_rms = 0.0;          ///< rms innovation of the axle data (EW, mismatch memory) [-]
   std::string condition = "unknown";  ///< a band name or "unknown"
@@ -290,6 +300,7 @@ class WheelRailEstimator {
     double last_torque = 0.0;
     bool has_torque = false;
     double s_lp = 0.0, f_lp = 0.0;  // low-passed creep and force (identification data)
+    double f_bound = 0.0;           // force low-passed for the lower bound (bound_filter_s)
     bool lp_init = false;
     bool init = false;
     std::size_t rejects = 0;
@@ -340,6 +351,7 @@ class WheelRailEstimator {
   double mismatch_var_ = 0.0;                 // model-mismatch variance of a datum [-²]
   double residual_ms_ = 0.0;                  // mean square innovation [-²]
   double residual_var_ = 0.0;                 // innovation variance beyond HPH' [-²]
+  double bound_noise_var_ = 0.0;              // short-term scatter of the axles' μ_used [-²]
   std::uint64_t samples_used_ = 0;
   double since_change_s_ = 1e9;
   double peak_mu_age_s_ =
