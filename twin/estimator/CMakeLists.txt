@@ -28,6 +28,10 @@ target_include_directories(railtwin_estimator_field PUBLIC ${CMAKE_CURRENT_SOURC
 target_link_libraries(railtwin_estimator_field PUBLIC railtwin::estimator railtwin::controller)
 railtwin_warnings(railtwin_estimator_field)
 
+railtwin_test(railtwin_estimator_field_test
+  SOURCES test/estimator_field_test.cpp
+  LIBS railtwin_estimator_field)
+
 add_executable(railtwin_estimator_matrix bench/estimator_matrix.cpp)
 target_link_libraries(railtwin_estimator_matrix PRIVATE railtwin_estimator_field)
 railtwin_warnings(railtwin_estimator_matrix)

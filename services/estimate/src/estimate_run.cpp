@@ -61,7 +61,24 @@ Truth ReadTruthFile(const std::string& path) {
   return truth;
 }
 
-void WritePlot(const EstimateOptions& opt, const std::vector<std::array<double, 4>>& vehicle_rows,
+// The health as on DDS (the service's mapping, services/estimator): files and topics say the
+// same.
+const char* HealthCsvName(estimator::Health h) {
+  switch (h) {
+    case estimator::Health::kOk:
+      return "ok";
+    case estimator::Health::kInsufficientExcitation:
+      return "not_observable";
+    case estimator::Health::kNoData:
+      break;
+  }
+  return "initialising";
+}
+
+// Plot rows: t, μ_used, μ_max, σ, 1 when the health is not ok.
+using PlotRow = std::array<double, 5>;
+
+void WritePlot(const EstimateOptions& opt, const std::vector<PlotRow>& vehicle_rows,
                const Truth& truth, std::ostream& log) {
   const fs::path dir = fs::temp_directory_path();
   const std::string stem =
@@ -69,13 +86,18 @@ void WritePlot(const EstimateOptions& opt, const std::vector<std::array<double, 
   const fs::path data = dir / (stem + ".dat");
   const fs::path tdata = dir / (stem + ".truth.dat");
   const fs::path script = dir / (stem + ".gp");
+  // The y range is fixed from the data so that the shading of non-ok time spans it.
+  double ymax = 0.1;
   {
     std::ofstream d(data);
     for (const auto& r : vehicle_rows) {
       if (!std::isfinite(r[2])) continue;
-      d << r[0] << ' ' << r[1] << ' ' << r[2] << ' ' << r[3] << '\n';
+      d << r[0] << ' ' << r[1] << ' ' << r[2] << ' ' << r[3] << ' ' << r[4] << '\n';
+      ymax = std::max({ymax, r[2] + 2.0 * r[3], r[1]});
     }
   }
+  for (const auto& [t, m] : truth) ymax = std::max(ymax, m);
+  ymax *= 1.1;
   if (!truth.empty()) {
     std::ofstream d(tdata);
     for (const auto& [t, m] : truth) d << t << ' ' << m << '\n';
@@ -87,9 +109,11 @@ void WritePlot(const EstimateOptions& opt, const std::vector<std::array<double, 
       << "set xlabel 'time [s]'\nset ylabel 'adhesion coefficient [-]'\n"
       << "set title 'railtwin-estimate: " << fs::path(opt.run_path).filename().string()
       << "' noenhanced\n"
-      << "set key top right\nset grid\nset yrange [0:*]\n"
-      << "plot '" << data.string()
-      << "' using 1:($3-2*$4):($3+2*$4) with filledcurves fc rgb '#a8c8ff' "
+      << "set key top right\nset grid\nset yrange [0:" << ymax << "]\n"
+      << "set style fill transparent solid 0.25 noborder\n"
+      << "plot '" << data.string() << "' using 1:($5*" << ymax << "):(" << opt.output_period_s
+      << ") with boxes lc rgb '#b0b0b0' title 'health not ok', \\\n"
+      << "  '' using 1:($3-2*$4):($3+2*$4) with filledcurves fc rgb '#a8c8ff' "
          "fs transparent solid 0.5 title 'mu_{max} ± 2{/Symbol s}', \\\n"
       << "  '' using 1:3 with lines lw 2 lc rgb '#1f4fbf' title 'mu_{max} estimate', \\\n"
       << "  '' using 1:2 with lines lw 1 lc rgb 'black' title 'mu_{used} (vehicle)'";
@@ -203,13 +227,14 @@ EstimateSummary RunEstimate(const EstimateOptions& opt, std::ostream& log) {
 
   Truth truth = opt.truth_path.empty() ? Truth{} : ReadTruthFile(opt.truth_path);
   const bool truth_from_run = opt.truth_path.empty() && reader.layout().truth;
-  std::vector<std::array<double, 4>> vehicle_rows;  // t, mu_used, mu_max, std
+  std::vector<PlotRow> vehicle_rows;
 
   EstimateSummary sum;
   std::size_t truth_at = 0;  // truth index at the current row (times increase)
   io::RunSample rs;
   estimator::Sample s;
   double next_out = -HUGE_VAL;
+  std::uint64_t rows_out = 0;
   int last_pct = 0;
   while (reader.Next(rs)) {
     s.time_s = rs.time_s;
@@ -233,10 +258,26 @@ EstimateSummary RunEstimate(const EstimateOptions& opt, std::ostream& log) {
       row.creep_opt = e.creep_opt;
       row.condition = e.condition;
       row.confidence = e.confidence;
+      row.creep_opt_std = e.creep_opt_std;
+      row.health = HealthCsvName(e.health);
+      row.samples_used = e.samples_used;
+      row.residual_rms = e.residual_rms;
+      row.mu0 = e.params.mu0;
+      row.mu0_std = e.params_std[0];
+      row.A = e.params.A;
+      row.A_std = 0.0;  // held at its prior
+      row.B_spm = e.params.B_spm;
+      row.B_std_spm = e.params_std[3];
+      row.kA = e.params.kA;
+      row.kA_std = e.params_std[1];
+      row.kS = e.params.kS;
+      row.kS_std = e.params_std[2];
+      row.sequence_number = rows_out++;
       row.axle = 0;
       row.mu_used = e.mu_used;
       writer.Write(row);
-      vehicle_rows.push_back({rs.time_s, e.mu_used, e.mu_max, e.mu_max_std});
+      vehicle_rows.push_back({rs.time_s, e.mu_used, e.mu_max, e.mu_max_std,
+                              e.health == estimator::Health::kOk ? 0.0 : 1.0});
       while (truth_at + 1 < truth.size() && truth[truth_at + 1].first <= rs.time_s) ++truth_at;
       if (truth_at < truth.size() && truth[truth_at].first <= rs.time_s) {
         TruthComparison& tc = sum.truth;
@@ -253,6 +294,8 @@ EstimateSummary RunEstimate(const EstimateOptions& opt, std::ostream& log) {
       for (std::size_t i = 0; i < axles; ++i) {
         row.axle = static_cast<int>(i + 1);
         row.mu_used = e.axles[i].valid ? e.axles[i].mu_used : io::kMissing;
+        // Like the service: an axle whose observer has not started is initialising.
+        row.health = e.axles[i].valid ? HealthCsvName(e.health) : "initialising";
         writer.Write(row);
       }
     }

@@ -86,16 +86,22 @@ TEST(EstimateRun, RunCsvToEstimateCsvAndPlot) {
   std::ifstream in(opt.out_path);
   std::string header, line;
   std::getline(in, header);
-  EXPECT_EQ(header, "time_s,axle,mu_used,mu_max,mu_max_std,creep_opt,condition,confidence");
+  // Today's columns first, then every other AdhesionEstimate field (docs/run-format.md).
+  EXPECT_EQ(header,
+            "time_s,axle,mu_used,mu_max,mu_max_std,creep_opt,condition,confidence,creep_opt_std,"
+            "health,samples_used,residual_rms,mu0,mu0_std,A,A_std,B_spm,B_std_spm,kA,kA_std,kS,"
+            "kS_std,vehicle_id,sequence_number,step_index");
   std::size_t rows = 0;
   std::string last_vehicle;
   while (std::getline(in, line)) {
     ++rows;
-    if (line.find(",0,") != std::string::npos) last_vehicle = line;
+    const auto c1 = line.find(',');
+    if (line.compare(c1, 3, ",0,") == 0) last_vehicle = line;
   }
   EXPECT_EQ(rows, sum.rows_written);
   EXPECT_NEAR(static_cast<double>(rows), 5.0 * 60.0, 10.0);  // 6 s / 0.1 s x (vehicle + 4)
   EXPECT_NE(last_vehicle.find(",wet,"), std::string::npos) << last_vehicle;
+  EXPECT_NE(last_vehicle.find(",ok,"), std::string::npos) << last_vehicle;  // health by name
   ASSERT_TRUE(fs::exists(opt.plot_path)) << log.str();
   EXPECT_GT(fs::file_size(opt.plot_path), 5000u);
   fs::remove_all(dir);

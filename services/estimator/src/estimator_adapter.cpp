@@ -92,22 +92,20 @@ constexpr std::array<std::pair<const char*, double estimator::EstimatorConfig::*
         {"identification_period_s", &estimator::EstimatorConfig::identification_period_s},
         {"output_period_s", &estimator::EstimatorConfig::output_period_s},
         {"min_speed_mps", &estimator::EstimatorConfig::min_speed_mps},
-        {"change_detect_weight", &estimator::EstimatorConfig::change_detect_weight},
-        {"change_detect_threshold", &estimator::EstimatorConfig::change_detect_threshold},
+        {"change_cusum_k", &estimator::EstimatorConfig::change_cusum_k},
+        {"change_cusum_h", &estimator::EstimatorConfig::change_cusum_h},
+        {"mismatch_memory_s", &estimator::EstimatorConfig::mismatch_memory_s},
         {"max_confident_std", &estimator::EstimatorConfig::max_confident_std},
-        {"min_excitation", &estimator::EstimatorConfig::min_excitation},
         {"excitation_memory_s", &estimator::EstimatorConfig::excitation_memory_s},
-        {"min_spread", &estimator::EstimatorConfig::min_spread},
         {"spread_memory_s", &estimator::EstimatorConfig::spread_memory_s},
-        {"min_creep_reach", &estimator::EstimatorConfig::min_creep_reach},
-        {"min_reach_mu_fraction", &estimator::EstimatorConfig::min_reach_mu_fraction},
-        {"min_creep_sweep", &estimator::EstimatorConfig::min_creep_sweep},
+        {"mu_max_lower", &estimator::EstimatorConfig::mu_max_lower},
         {"mu_max_upper", &estimator::EstimatorConfig::mu_max_upper},
+        {"bound_filter_s", &estimator::EstimatorConfig::bound_filter_s},
+        {"fit_use_knee", &estimator::EstimatorConfig::fit_use_knee},
     }};
-constexpr std::array<std::pair<const char*, std::size_t estimator::EstimatorConfig::*>, 2>
+constexpr std::array<std::pair<const char*, std::size_t estimator::EstimatorConfig::*>, 1>
     kEstimatorCounts{{
         {"max_consecutive_rejects", &estimator::EstimatorConfig::max_consecutive_rejects},
-        {"change_detect_rejects", &estimator::EstimatorConfig::change_detect_rejects},
     }};
 
 }  // namespace
@@ -321,8 +319,8 @@ std::vector<msg::AdhesionEstimate> ToMessages(const estimator::Estimate& e,
   base.condition_confidence(Or0(e.confidence));
   base.health(ToHealth(e.health));
   base.samples_used(static_cast<std::uint32_t>(
-      std::min<std::uint64_t>(e.counters.axle_samples, std::numeric_limits<std::uint32_t>::max())));
-  base.residual_rms(0.0);
+      std::min<std::uint64_t>(e.samples_used, std::numeric_limits<std::uint32_t>::max())));
+  base.residual_rms(Or0(e.residual_rms));
 
   std::vector<msg::AdhesionEstimate> out;
   out.reserve(e.axle_count + 1);

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -186,12 +187,13 @@ estimator::ResumeState ResumeStateFromMessage(const msg::AdhesionEstimate& m,
   s.mu_max = m.mu_max();
   s.mu_max_std = m.mu_max_std();
   s.creep_opt = m.creep_opt();
-  if (m.health() == msg::ESTIMATOR_OK) {
-    // The rules were met: a quarter above each threshold (the message has no memories).
-    s.excitation = 1.25 * config.min_excitation;
-    s.excitation_spread = 1.25 * config.min_spread;
-    s.creep_reach = 1.25 * config.min_creep_reach;
+  if (m.health() == msg::ESTIMATOR_OK && m.mu_max() > 0.0) {
+    // The message has no memories. A healthy estimate's data have come to the optimum (creep
+    // reach 1) and bound μ_max from below by its published lower edge μ_max − 2σ.
+    s.excitation = std::max(0.0, 1.0 - 2.0 * m.mu_max_std() / m.mu_max());
+    s.creep_reach = 1.0;
   }
+  (void)config;
   return s;
 }
 

@@ -90,24 +90,26 @@ max_vehicles: 8
 TEST(EstimatorConfig, EveryEstimatorFieldIsAKey) {
   const EstimatorServiceConfig c = ParseEstimatorConfig(YAML::Load(R"(
 speed_correction_max_use: 0.2
-min_reach_mu_fraction: 0.95
-min_creep_sweep: 0.3
+fit_use_knee: 0.75
+bound_filter_s: 0.2
 force_walk_N_per_sqrt_s: 1.0e5
 walk_B_spm_per_sqrt_s: 0.01
 mu_max_upper: 0.7
-change_detect_rejects: 12
+change_cusum_h: 12
+mu_max_lower: 0.05
 max_consecutive_rejects: 40
 prior: {mu0: 0.3, kS: 0.1}
 bands: {good: 0.25, poor: 0.0}
 )"));
   const auto& e = c.estimator;
   EXPECT_DOUBLE_EQ(e.speed_correction_max_use, 0.2);
-  EXPECT_DOUBLE_EQ(e.min_reach_mu_fraction, 0.95);
-  EXPECT_DOUBLE_EQ(e.min_creep_sweep, 0.3);
+  EXPECT_DOUBLE_EQ(e.fit_use_knee, 0.75);
+  EXPECT_DOUBLE_EQ(e.bound_filter_s, 0.2);
   EXPECT_DOUBLE_EQ(e.force_walk_N_per_sqrt_s, 1e5);
   EXPECT_DOUBLE_EQ(e.walk_B_spm_per_sqrt_s, 0.01);
   EXPECT_DOUBLE_EQ(e.mu_max_upper, 0.7);
-  EXPECT_EQ(e.change_detect_rejects, 12u);
+  EXPECT_DOUBLE_EQ(e.change_cusum_h, 12.0);
+  EXPECT_DOUBLE_EQ(e.mu_max_lower, 0.05);
   EXPECT_EQ(e.max_consecutive_rejects, 40u);
   const estimator::EstimatorConfig d;
   EXPECT_DOUBLE_EQ(e.prior.mu0, 0.3);
@@ -118,8 +120,8 @@ bands: {good: 0.25, poor: 0.0}
   EXPECT_DOUBLE_EQ(e.bands[0].mu_max_min, 0.25);
   EXPECT_NO_THROW(c.Validate());
 
-  EXPECT_NE(ConfigError("min_creep_sweep: -1").find("min_creep_sweep"), std::string::npos);
-  EXPECT_NE(ConfigError("change_detect_rejects: many").find("change_detect_rejects"),
+  EXPECT_NE(ConfigError("fit_use_knee: -1").find("fit_use_knee"), std::string::npos);
+  EXPECT_NE(ConfigError("max_consecutive_rejects: many").find("max_consecutive_rejects"),
             std::string::npos);
   EXPECT_NE(ConfigError("prior: {mu: 0.3}").find("prior.mu"), std::string::npos);
   EXPECT_NE(ConfigError("prior: {kA: 0.2, kS: 0.3}").find("kS"), std::string::npos);

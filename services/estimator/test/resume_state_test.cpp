@@ -172,9 +172,9 @@ TEST(EstimatorStateFile, LatchedMessageGivesTheFitWithoutCovariance) {
   EXPECT_DOUBLE_EQ(s.params.mu0, 0.45);
   EXPECT_DOUBLE_EQ(s.params.A, cfg.prior.A);
   EXPECT_DOUBLE_EQ(s.params_std[3], 0.04);
-  EXPECT_DOUBLE_EQ(s.excitation, 1.25 * cfg.min_excitation);
-  EXPECT_DOUBLE_EQ(s.excitation_spread, 1.25 * cfg.min_spread);
-  EXPECT_DOUBLE_EQ(s.creep_reach, 1.25 * cfg.min_creep_reach);
+  EXPECT_DOUBLE_EQ(s.excitation, 1.0 - 2.0 * m.mu_max_std() / m.mu_max());
+  EXPECT_DOUBLE_EQ(s.excitation_spread, 0.0);
+  EXPECT_DOUBLE_EQ(s.creep_reach, 1.0);
   m.health(msg::ESTIMATOR_NOT_OBSERVABLE);
   EXPECT_DOUBLE_EQ(ResumeStateFromMessage(m, cfg).excitation, 0.0);
   p.mu0_std(-0.1);  // a corrupt message: refused by Validate, naming the field

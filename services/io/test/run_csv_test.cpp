@@ -239,14 +239,36 @@ TEST(EstimateCsv, WritesHeaderAndRows) {
   r.creep_opt = 0.02;
   r.condition = "wet";
   r.confidence = 0.9;
+  r.creep_opt_std = 0.003;
+  r.health = "ok";
+  r.samples_used = 1200;
+  r.residual_rms = 0.004;
+  r.mu0 = 0.3;
+  r.mu0_std = 0.02;
+  r.A = 0.42;
+  r.A_std = 0.0;
+  r.B_spm = 0.5;
+  r.B_std_spm = 0.05;
+  r.kA = 0.6;
+  r.kA_std = 0.1;
+  r.kS = 0.2;
+  r.kS_std = 0.03;
+  r.vehicle_id = 7;
+  r.sequence_number = 42;
+  r.step_index = -1;
   w.Write(r);
   r.mu_max = kMissing;
   r.condition = "unknown";
+  r.health = "not_observable";
   w.Write(r);
   EXPECT_EQ(out.str(),
-            "time_s,axle,mu_used,mu_max,mu_max_std,creep_opt,condition,confidence\n"
-            "1.5,2,0.25,0.3,0.01,0.02,wet,0.9\n"
-            "1.5,2,0.25,,0.01,0.02,unknown,0.9\n");
+            "time_s,axle,mu_used,mu_max,mu_max_std,creep_opt,condition,confidence,creep_opt_std,"
+            "health,samples_used,residual_rms,mu0,mu0_std,A,A_std,B_spm,B_std_spm,kA,kA_std,kS,"
+            "kS_std,vehicle_id,sequence_number,step_index\n"
+            "1.5,2,0.25,0.3,0.01,0.02,wet,0.9,0.003,ok,1200,0.004,0.3,0.02,0.42,0,0.5,0.05,0.6,"
+            "0.1,0.2,0.03,7,42,-1\n"
+            "1.5,2,0.25,,0.01,0.02,unknown,0.9,0.003,not_observable,1200,0.004,0.3,0.02,0.42,0,"
+            "0.5,0.05,0.6,0.1,0.2,0.03,7,42,-1\n");
   r.condition = "a,b";
   EXPECT_THROW(w.Write(r), std::invalid_argument);
   r.condition = "dry";

@@ -254,7 +254,41 @@ io::EstimateRow ToEstimateRow(const msg::AdhesionEstimate& e) {
   r.creep_opt = e.creep_opt();
   r.condition = std::string(ConditionName(e.condition()));
   r.confidence = e.condition_confidence();
+  r.creep_opt_std = e.creep_opt_std();
+  r.health = std::string(HealthName(e.health()));
+  r.samples_used = e.samples_used();
+  r.residual_rms = e.residual_rms();
+  const msg::PolachParams& p = e.polach();
+  r.mu0 = p.mu0();
+  r.mu0_std = p.mu0_std();
+  r.A = p.A();
+  r.A_std = p.A_std();
+  r.B_spm = p.B_spm();
+  r.B_std_spm = p.B_std_spm();
+  r.kA = p.kA();
+  r.kA_std = p.kA_std();
+  r.kS = p.kS();
+  r.kS_std = p.kS_std();
+  r.vehicle_id = e.vehicle_id();
+  r.sequence_number = e.sequence_number();
+  r.step_index = e.step_index();
   return r;
+}
+
+std::string_view HealthName(msg::EstimatorHealth h) {
+  switch (h) {
+    case msg::ESTIMATOR_OK:
+      return "ok";
+    case msg::ESTIMATOR_DEGRADED:
+      return "degraded";
+    case msg::ESTIMATOR_NOT_OBSERVABLE:
+      return "not_observable";
+    case msg::ESTIMATOR_FAILED:
+      return "failed";
+    case msg::ESTIMATOR_INITIALISING:
+      break;
+  }
+  return "initialising";
 }
 
 }  // namespace railtwin::record

@@ -191,5 +191,7 @@ class RowAssembler {
 /// "dry", "wet", "low", "very_low", "unknown" (the estimate CSV's condition names).
 std::string_view ConditionName(msg::RailCondition condition);
 io::EstimateRow ToEstimateRow(const msg::AdhesionEstimate& e);
+/// The CSV name of an estimator health, as io::EstimateRow::health.
+std::string_view HealthName(msg::EstimatorHealth h);
 
 }  // namespace railtwin::record

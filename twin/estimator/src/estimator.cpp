@@ -204,6 +204,8 @@ void WheelRailEstimator::Reset() {
   excite_ = 0.0;
   peak_mu_ = 0.0;
   peak_mu_age_s_ = 0.0;
+  axle_peak_.fill(0.0);
+  axle_peak_age_s_.fill(0.0);
   peak_creep_ = 0.0;
   spread_mean_ = 0.0;
   spread_var_ = 0.0;
@@ -474,13 +476,16 @@ void WheelRailEstimator::Forget(double dt) {
   peak_creep_ *= decay;
   excite_ *= decay;
   peak_mu_age_s_ += dt;
+  for (double& a : axle_peak_age_s_) a += dt;
 }
 
-double WheelRailEstimator::BoundAgeStd() const {
+double WheelRailEstimator::BoundAgeStd() const { return BoundAgeStd(peak_mu_age_s_); }
+
+double WheelRailEstimator::BoundAgeStd(double age_s) const {
   // The rail may have changed since the bound was measured, at the rate the fit's random walk
   // allows: σ² grows as (walk of μ0 · μ_max/μ0)² per second, the fit's own rate for μ_max.
   const double scale = fit_mu_max_ > 0.0 && th_[0] > 0.0 ? fit_mu_max_ / th_[0] : 1.0;
-  return config_.walk_mu0_per_sqrt_s * scale * std::sqrt(peak_mu_age_s_);
+  return config_.walk_mu0_per_sqrt_s * scale * std::sqrt(age_s);
 }
 
 void WheelRailEstimator::InflateCovariance(double dt) {
@@ -514,6 +519,8 @@ void WheelRailEstimator::ChangeDetected() {
   peak_creep_ = 0.0;
   peak_mu_ = 0.0;
   peak_mu_age_s_ = 0.0;
+  axle_peak_.fill(0.0);
+  axle_peak_age_s_.fill(0.0);
   since_change_s_ = 0.0;
   excite_ = fit_mu_max_ > 0.0 ? peak_mu_ / fit_mu_max_ : 0.0;
   cusum_pos_ = cusum_neg_ = 0.0;
@@ -602,9 +609,10 @@ void WheelRailEstimator::Identify(double dt) {
       const double d = (std::fabs(o.f_lp) - std::fabs(o.f_bound)) / two_q;
       bound_noise_var_ +=
           std::min(1.0, dt / (config_.mismatch_memory_s * active)) * (d * d - bound_noise_var_);
-      if (amu_now - 2.0 * config_.model_noise_mu >= peak_mu_ - 2.0 * BoundAgeStd()) {
-        peak_mu_ = amu_now;
-        peak_mu_age_s_ = 0.0;
+      if (amu_now - 2.0 * config_.model_noise_mu >=
+          axle_peak_[i] - 2.0 * BoundAgeStd(axle_peak_age_s_[i])) {
+        axle_peak_[i] = amu_now;
+        axle_peak_age_s_[i] = 0.0;
       }
     }
     // Creep reached in the direction of the force while the axle transmits at least half the
@@ -678,6 +686,31 @@ void WheelRailEstimator::Identify(double dt) {
     }
     Project(th_);
   }
+  SelectBound();
+}
+
+void WheelRailEstimator::SelectBound() {
+  // The bound is an order statistic over the axles' held peaks (each less its age's 2σ): the
+  // k-th highest with k = n/2 (the highest for one to three axles), so that one axle's
+  // transient (an observer lagging an anti-slip cut, an outlier that passed the gate) is not
+  // the vehicle's bound.
+  std::array<std::pair<double, std::size_t>, kMaxAxles> v{};
+  std::size_t m = 0;
+  for (std::size_t i = 0; i < vehicle_.axle_count; ++i) {
+    if (axle_peak_[i] <= 0.0) continue;
+    v[m++] = {axle_peak_[i] - 2.0 * BoundAgeStd(axle_peak_age_s_[i]), i};
+  }
+  if (m == 0) {
+    peak_mu_ = 0.0;
+    peak_mu_age_s_ = 0.0;
+    return;
+  }
+  std::sort(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m),
+            [](const auto& a, const auto& b) { return a.first > b.first; });
+  const std::size_t k = std::max<std::size_t>(1, vehicle_.axle_count / 2);
+  const std::size_t pick = v[std::min(k, m) - 1].second;
+  peak_mu_ = axle_peak_[pick];
+  peak_mu_age_s_ = axle_peak_age_s_[pick];
 }
 
 void WheelRailEstimator::RefreshOutputs() {
@@ -981,8 +1014,10 @@ ResumeResult WheelRailEstimator::Resume(const ResumeState& state, double elapsed
   fit_creep_opt_ = opt.creep_opt;
   excite_ = state.excitation;
   peak_mu_ = state.excitation * fit_mu_max_;
+  axle_peak_.fill(peak_mu_);
   // The bound is as old as the state: it ages like the fit (BoundAgeStd).
   peak_mu_age_s_ = elapsed_s;
+  axle_peak_age_s_.fill(elapsed_s);
   // The creep reach is relative to the optimal creepage the estimate reported, where given
   // (it depends on the speed, which a latched estimate does not carry).
   const double s_ref =

@@ -320,6 +320,9 @@ class WheelRailEstimator {
   void InflateCovariance(double dt);
   /// Growth of the held bound's uncertainty with its age [-].
   double BoundAgeStd() const;
+  double BoundAgeStd(double age_s) const;
+  /// The vehicle's bound from the axles' held peaks (peak_mu_, peak_mu_age_s_).
+  void SelectBound();
   void RefreshOutputs();
   double CurveMuEps(const contact::PolachParameters& p, double creep, double speed_mps,
                     double eps_per_creep) const;
@@ -356,6 +359,8 @@ class WheelRailEstimator {
   double since_change_s_ = 1e9;
   double peak_mu_age_s_ =
       0.0;  // age of the held bound peak_mu_ [s]  // time since the last detected change [s]
+  std::array<double, kMaxAxles> axle_peak_{};        // per-axle held peak of μ_used [-]
+  std::array<double, kMaxAxles> axle_peak_age_s_{};  // and its age [s]
   double fit_mu_max_ = 0.0;  // μ_max and s_opt of the current fit (before health rules)
   double fit_creep_opt_ = 0.0;
   double ident_acc_s_ = 0.0;

@@ -1,0 +1,176 @@
+// The estimator on the field plant (field_plant.h: FASTSIM / Burckhardt creep laws, elastic
+// drives, sensor errors, the project's controllers and a saw-tooth anti-slip), a plant that is
+// not the estimator's own model: a representative subset of the robustness matrix
+// (docs/estimator.md, "Robustness matrix"; the whole matrix: railtwin_estimator_matrix).
+// Targets (issue 16): truth inside ±2σ at >= 90 % of the instants in every health state; with
+// the axles at >= 70 % of the adhesion and within 10 % of the peak in the last 2 s, p95 error
+// <= 0.02 with health ok; no false change on an unchanged rail; a real change detected within
+// 1 s; dry rail never classed low.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "field_plant.h"
+
+namespace railtwin::estimator::field {
+namespace {
+
+FieldScore Score(FieldConfig c) {
+  const auto run = RunField(c);
+  const FieldScore s = ScoreField(c, run, FieldVehicle(c), FieldEstimatorConfig(c));
+  std::printf(
+      "%-22s %-10s availability %.2f (%zu), p95 %.4f, in 2σ ok %.2f insufficient %.2f "
+      "no data %.2f, false changes %zu, detected after %.2f s\n",
+      c.rails.front().second.name.c_str(), ControllerName(c.controller), s.availability(),
+      s.eligible, s.p95_error_ok, s.coverage(Health::kOk),
+      s.coverage(Health::kInsufficientExcitation), s.coverage(Health::kNoData), s.false_changes,
+      s.detect_delay_s);
+  return s;
+}
+
+void ExpectHonest(const FieldScore& s) {
+  EXPECT_GE(s.coverage(Health::kOk), 0.9);
+  EXPECT_GE(s.coverage(Health::kInsufficientExcitation), 0.9);
+  EXPECT_GE(s.coverage(Health::kNoData), 0.9);
+}
+
+FieldConfig Base(const std::string& rail, ControllerKind ctl = ControllerKind::kSawTooth) {
+  FieldConfig c;
+  c.duration_s = 20.0;
+  c.hold_speed = true;
+  c.speed_mps = 15.0;
+  c.controller = ctl;
+  c.rails = {{0.0, FieldRailCondition(rail)}};
+  return c;
+}
+
+TEST(FieldPlant, CreepLawsPeakWhereTheirConditionsSay) {
+  // Independent of the estimator: the true μ_max of each condition at 15 m/s, as the plant's
+  // own optimum search finds it (first record), against the range each condition stands for.
+  const std::pair<const char*, std::pair<double, double>> expected[] = {
+      {"dry", {0.45, 0.56}},
+      {"wet", {0.25, 0.32}},
+      {"sbb460-wet-40kmh", {0.25, 0.32}},
+      {"leaves", {0.08, 0.13}},
+      {"damp", {0.26, 0.29}}};
+  for (const auto& [rail, range] : expected) {
+    FieldConfig c = Base(rail);
+    c.duration_s = 0.01;
+    const auto run = RunField(c);
+    ASSERT_FALSE(run.empty());
+    EXPECT_GE(run.front().true_mu_max, range.first) << rail;
+    EXPECT_LE(run.front().true_mu_max, range.second) << rail;
+  }
+  // Burckhardt "damp": analytic peak at s* = ln(c1 c2 / c3) / c2.
+  const FieldRail d = FieldRailCondition("damp");
+  const double s_opt = std::log(d.c1 * d.c2 / d.c3) / d.c2;
+  const double mu_opt = d.c1 * (1.0 - std::exp(-d.c2 * s_opt)) - d.c3 * s_opt;
+  FieldConfig c = Base("damp");
+  c.duration_s = 0.01;
+  const auto run = RunField(c);
+  EXPECT_NEAR(run.front().true_mu_max, mu_opt, 1e-6);
+  EXPECT_NEAR(run.front().true_creep_opt, s_opt, 1e-4);
+}
+
+TEST(EstimatorField, SawToothThroughThePeakOnWetRail) {
+  const FieldScore s = Score(Base("wet"));
+  ExpectHonest(s);
+  EXPECT_GE(s.availability(), 0.9);
+  EXPECT_LE(s.p95_error_ok, 0.02);
+  EXPECT_EQ(s.false_changes, 0u);
+}
+
+TEST(EstimatorField, SawToothOnTheEurosprinterSetNeitherFlickersNorLies) {
+  // The issue's "0 % confident" case: the axles swing between 75 % and 100 % of a flat peak.
+  const FieldScore s = Score(Base("eurosprinter-36kmh"));
+  ExpectHonest(s);
+  EXPECT_LE(s.p95_error_ok, 0.02);
+  EXPECT_EQ(s.false_changes, 0u);
+}
+
+TEST(EstimatorField, SawToothAt2HzOnDryRailAt100Hz) {
+  FieldConfig c = Base("dry");
+  c.sawtooth_hz = 2.0;
+  c.sample_period_s = 0.01;
+  const FieldScore s = Score(c);
+  ExpectHonest(s);
+  EXPECT_GE(s.availability(), 0.9);
+  EXPECT_EQ(s.false_changes, 0u);
+  EXPECT_EQ(s.dry_classed_low, 0u);
+}
+
+TEST(EstimatorField, AdaptiveControlOnDampRailWithAPulseGenerator) {
+  FieldConfig c = Base("damp", ControllerKind::kAdaptive);
+  c.sample_period_s = 1e-3;
+  c.pulses_per_rev = 100;
+  const FieldScore s = Score(c);
+  ExpectHonest(s);
+  EXPECT_LE(s.p95_error_ok, 0.02);
+  EXPECT_EQ(s.false_changes, 0u);
+  // Availability 0.88 against the target 0.9 (docs/estimator.md, "Robustness matrix").
+}
+
+TEST(EstimatorField, LeafFilmIsNeverConfidentlyWrong) {
+  const FieldScore s = Score(Base("leaves"));
+  ExpectHonest(s);
+  EXPECT_EQ(s.false_changes, 0u);
+}
+
+TEST(EstimatorField, TorqueNoiseAndGainErrorOnSbbWetRail) {
+  FieldConfig c = Base("sbb460-wet-40kmh");
+  c.torque_noise_rel = 0.03;
+  c.torque_gain_error = 0.02;
+  const FieldScore s = Score(c);
+  ExpectHonest(s);
+  EXPECT_GE(s.availability(), 0.9);
+  EXPECT_LE(s.p95_error_ok, 0.02);
+  EXPECT_EQ(s.false_changes, 0u);
+}
+
+TEST(EstimatorField, ChangesOfRailAreDetectedWithinOneSecond) {
+  FieldConfig c = Base("wet");
+  c.rails.push_back({10.0, FieldRailCondition("dry")});
+  const FieldScore s = Score(c);
+  EXPECT_GE(s.detect_delay_s, 0.0);
+  EXPECT_LE(s.detect_delay_s, 1.0);
+  EXPECT_EQ(s.false_changes, 0u);
+  ExpectHonest(s);
+}
+
+// Towards a slipperier rail the fit often follows within a few data, before either detector
+// fires (docs/estimator.md, "Robustness matrix": not always detected, a miss of the 1 s
+// target); the estimate stays honest and no false change is counted.
+TEST(EstimatorField, ChangesTowardsASlipperierRailStayHonest) {
+  for (const auto& [from, to] : {std::pair{"dry", "wet"}, std::pair{"wet", "leaves"}}) {
+    FieldConfig c = Base(from);
+    c.rails.push_back({10.0, FieldRailCondition(to)});
+    const FieldScore s = Score(c);
+    EXPECT_EQ(s.false_changes, 0u) << from << " -> " << to;
+    EXPECT_GE(s.coverage(Health::kOk), 0.9) << from << " -> " << to;
+    EXPECT_GE(s.coverage(Health::kInsufficientExcitation), 0.9) << from << " -> " << to;
+  }
+}
+
+TEST(MuMaxPosterior, AnalyticLimits) {
+  // No fit and a bound far below the prior: the uniform prior, mean (a+b)/2, std (b-a)/√12.
+  const MuMaxPosterior prior(kNoValue, 1.0, -1.0, 0.01, 0.02, 0.6);
+  EXPECT_NEAR(prior.mean(), 0.31, 1e-3);
+  EXPECT_NEAR(prior.std(), 0.58 / std::sqrt(12.0), 1e-3);
+  // A narrow fit well inside the prior and a bound far below: the fit itself.
+  const MuMaxPosterior fit(0.3, 0.01, -1.0, 0.01, 0.02, 0.6);
+  EXPECT_NEAR(fit.mean(), 0.3, 1e-4);
+  EXPECT_NEAR(fit.std(), 0.01, 2e-4);
+  EXPECT_NEAR(fit.Mass(0.29, 0.31), std::erf(1.0 / std::sqrt(2.0)), 0.02);
+  // The bound alone, sharp: the prior truncated at it, mean (L+b)/2, std (b-L)/√12.
+  const MuMaxPosterior bound(kNoValue, 1.0, 0.3, 1e-4, 0.02, 0.6);
+  EXPECT_NEAR(bound.mean(), 0.45, 1e-3);
+  EXPECT_NEAR(bound.std(), 0.3 / std::sqrt(12.0), 1e-3);
+  EXPECT_NEAR(bound.Mass(0.0, 0.3), 0.0, 1e-3);
+  // A fit below a sharp bound: a half-normal at the bound, mean L + σ √(2/π).
+  const MuMaxPosterior half(0.3, 0.02, 0.3, 1e-5, 0.02, 0.6);
+  EXPECT_NEAR(half.mean(), 0.3 + 0.02 * std::sqrt(2.0 / 3.141592653589793), 5e-4);
+}
+
+}  // namespace
+}  // namespace railtwin::estimator::field
