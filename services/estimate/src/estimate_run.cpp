@@ -110,6 +110,7 @@ void WritePlot(const EstimateOptions& opt, const std::vector<PlotRow>& vehicle_r
       << "set title 'railtwin-estimate: " << fs::path(opt.run_path).filename().string()
       << "' noenhanced\n"
       << "set key top right\nset grid\nset yrange [0:" << ymax << "]\n"
+      << "set autoscale xfixmin\nset autoscale xfixmax\n"
       << "set style fill transparent solid 0.25 noborder\n"
       << "plot '" << data.string() << "' using 1:($5*" << ymax << "):(" << opt.output_period_s
       << ") with boxes lc rgb '#b0b0b0' title 'health not ok', \\\n"

@@ -64,49 +64,48 @@ void EstimatorServiceConfig::Validate() const {
 namespace {
 
 // Every scalar of estimator::EstimatorConfig, by its field name (YAML key = field name).
-constexpr std::array<std::pair<const char*, double estimator::EstimatorConfig::*>, 37>
-    kEstimatorReals{{
-        {"speed_noise_radps", &estimator::EstimatorConfig::speed_noise_radps},
-        {"pulses_per_rev", &estimator::EstimatorConfig::pulses_per_rev},
-        {"timer_resolution_s", &estimator::EstimatorConfig::timer_resolution_s},
-        {"torque_noise_Nm", &estimator::EstimatorConfig::torque_noise_Nm},
-        {"force_walk_N_per_sqrt_s", &estimator::EstimatorConfig::force_walk_N_per_sqrt_s},
-        {"outlier_gate_sigma", &estimator::EstimatorConfig::outlier_gate_sigma},
-        {"max_gap_s", &estimator::EstimatorConfig::max_gap_s},
-        {"max_speed_radps", &estimator::EstimatorConfig::max_speed_radps},
-        {"max_torque_Nm", &estimator::EstimatorConfig::max_torque_Nm},
-        {"reference_speed_noise_mps", &estimator::EstimatorConfig::reference_speed_noise_mps},
-        {"speed_walk_mps_per_sqrt_s", &estimator::EstimatorConfig::speed_walk_mps_per_sqrt_s},
-        {"speed_correction_max_use", &estimator::EstimatorConfig::speed_correction_max_use},
-        {"max_train_mass_ratio", &estimator::EstimatorConfig::max_train_mass_ratio},
-        {"prior_std_mu0", &estimator::EstimatorConfig::prior_std_mu0},
-        {"prior_std_kA", &estimator::EstimatorConfig::prior_std_kA},
-        {"prior_std_kS", &estimator::EstimatorConfig::prior_std_kS},
-        {"prior_std_B_spm", &estimator::EstimatorConfig::prior_std_B_spm},
-        {"walk_mu0_per_sqrt_s", &estimator::EstimatorConfig::walk_mu0_per_sqrt_s},
-        {"walk_kA_per_sqrt_s", &estimator::EstimatorConfig::walk_kA_per_sqrt_s},
-        {"walk_kS_per_sqrt_s", &estimator::EstimatorConfig::walk_kS_per_sqrt_s},
-        {"walk_B_spm_per_sqrt_s", &estimator::EstimatorConfig::walk_B_spm_per_sqrt_s},
-        {"model_noise_mu", &estimator::EstimatorConfig::model_noise_mu},
-        {"data_filter_s", &estimator::EstimatorConfig::data_filter_s},
-        {"identification_period_s", &estimator::EstimatorConfig::identification_period_s},
-        {"output_period_s", &estimator::EstimatorConfig::output_period_s},
-        {"min_speed_mps", &estimator::EstimatorConfig::min_speed_mps},
-        {"change_cusum_k", &estimator::EstimatorConfig::change_cusum_k},
-        {"change_cusum_h", &estimator::EstimatorConfig::change_cusum_h},
-        {"mismatch_memory_s", &estimator::EstimatorConfig::mismatch_memory_s},
-        {"max_confident_std", &estimator::EstimatorConfig::max_confident_std},
-        {"excitation_memory_s", &estimator::EstimatorConfig::excitation_memory_s},
-        {"spread_memory_s", &estimator::EstimatorConfig::spread_memory_s},
-        {"mu_max_lower", &estimator::EstimatorConfig::mu_max_lower},
-        {"mu_max_upper", &estimator::EstimatorConfig::mu_max_upper},
-        {"bound_filter_s", &estimator::EstimatorConfig::bound_filter_s},
-        {"fit_use_knee", &estimator::EstimatorConfig::fit_use_knee},
-    }};
-constexpr std::array<std::pair<const char*, std::size_t estimator::EstimatorConfig::*>, 1>
-    kEstimatorCounts{{
-        {"max_consecutive_rejects", &estimator::EstimatorConfig::max_consecutive_rejects},
-    }};
+// (A built-in array: its size follows from the entries, so no entry is left empty.)
+constexpr std::pair<const char*, double estimator::EstimatorConfig::*> kEstimatorReals[] = {
+    {"speed_noise_radps", &estimator::EstimatorConfig::speed_noise_radps},
+    {"pulses_per_rev", &estimator::EstimatorConfig::pulses_per_rev},
+    {"timer_resolution_s", &estimator::EstimatorConfig::timer_resolution_s},
+    {"torque_noise_Nm", &estimator::EstimatorConfig::torque_noise_Nm},
+    {"force_walk_N_per_sqrt_s", &estimator::EstimatorConfig::force_walk_N_per_sqrt_s},
+    {"outlier_gate_sigma", &estimator::EstimatorConfig::outlier_gate_sigma},
+    {"max_gap_s", &estimator::EstimatorConfig::max_gap_s},
+    {"max_speed_radps", &estimator::EstimatorConfig::max_speed_radps},
+    {"max_torque_Nm", &estimator::EstimatorConfig::max_torque_Nm},
+    {"reference_speed_noise_mps", &estimator::EstimatorConfig::reference_speed_noise_mps},
+    {"speed_walk_mps_per_sqrt_s", &estimator::EstimatorConfig::speed_walk_mps_per_sqrt_s},
+    {"speed_correction_max_use", &estimator::EstimatorConfig::speed_correction_max_use},
+    {"max_train_mass_ratio", &estimator::EstimatorConfig::max_train_mass_ratio},
+    {"prior_std_mu0", &estimator::EstimatorConfig::prior_std_mu0},
+    {"prior_std_kA", &estimator::EstimatorConfig::prior_std_kA},
+    {"prior_std_kS", &estimator::EstimatorConfig::prior_std_kS},
+    {"prior_std_B_spm", &estimator::EstimatorConfig::prior_std_B_spm},
+    {"walk_mu0_per_sqrt_s", &estimator::EstimatorConfig::walk_mu0_per_sqrt_s},
+    {"walk_kA_per_sqrt_s", &estimator::EstimatorConfig::walk_kA_per_sqrt_s},
+    {"walk_kS_per_sqrt_s", &estimator::EstimatorConfig::walk_kS_per_sqrt_s},
+    {"walk_B_spm_per_sqrt_s", &estimator::EstimatorConfig::walk_B_spm_per_sqrt_s},
+    {"model_noise_mu", &estimator::EstimatorConfig::model_noise_mu},
+    {"data_filter_s", &estimator::EstimatorConfig::data_filter_s},
+    {"identification_period_s", &estimator::EstimatorConfig::identification_period_s},
+    {"output_period_s", &estimator::EstimatorConfig::output_period_s},
+    {"min_speed_mps", &estimator::EstimatorConfig::min_speed_mps},
+    {"change_cusum_k", &estimator::EstimatorConfig::change_cusum_k},
+    {"change_cusum_h", &estimator::EstimatorConfig::change_cusum_h},
+    {"mismatch_memory_s", &estimator::EstimatorConfig::mismatch_memory_s},
+    {"max_confident_std", &estimator::EstimatorConfig::max_confident_std},
+    {"excitation_memory_s", &estimator::EstimatorConfig::excitation_memory_s},
+    {"spread_memory_s", &estimator::EstimatorConfig::spread_memory_s},
+    {"mu_max_lower", &estimator::EstimatorConfig::mu_max_lower},
+    {"mu_max_upper", &estimator::EstimatorConfig::mu_max_upper},
+    {"bound_filter_s", &estimator::EstimatorConfig::bound_filter_s},
+    {"fit_use_knee", &estimator::EstimatorConfig::fit_use_knee},
+};
+constexpr std::pair<const char*, std::size_t estimator::EstimatorConfig::*> kEstimatorCounts[] = {
+    {"max_consecutive_rejects", &estimator::EstimatorConfig::max_consecutive_rejects},
+};
 
 }  // namespace
 
@@ -132,9 +131,8 @@ EstimatorServiceConfig ParseEstimatorConfig(const YAML::Node& doc,
   for (const auto& kv : doc) {
     const std::string key = kv.first.as<std::string>();
     const auto is = [&key](const auto& entry) { return key == entry.first; };
-    if (kKnown.count(key) == 0 &&
-        std::none_of(kEstimatorReals.begin(), kEstimatorReals.end(), is) &&
-        std::none_of(kEstimatorCounts.begin(), kEstimatorCounts.end(), is)) {
+    if (kKnown.count(key) == 0 && std::ranges::none_of(kEstimatorReals, is) &&
+        std::ranges::none_of(kEstimatorCounts, is)) {
       throw std::invalid_argument(key + ": unknown configuration key");
     }
   }

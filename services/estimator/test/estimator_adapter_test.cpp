@@ -226,7 +226,9 @@ TEST(EstimatorMapping, VehicleAndAxleMessages) {
   e.condition = "wet";
   e.confidence = 0.9;
   e.health = estimator::Health::kOk;
-  e.counters.axle_samples = 1234;
+  e.counters.axle_samples = 99999;  // all samples accepted; the fit uses fewer
+  e.samples_used = 1234;
+  e.residual_rms = 0.0042;
   ASSERT_TRUE(Publishable(e));
   const auto m = ToMessages(e, 11, 77, 5);
   ASSERT_EQ(m.size(), 3u);
@@ -255,6 +257,7 @@ TEST(EstimatorMapping, VehicleAndAxleMessages) {
     EXPECT_EQ(a.condition(), msg::RAIL_WET);
     EXPECT_DOUBLE_EQ(a.condition_confidence(), 0.9);
     EXPECT_EQ(a.samples_used(), 1234u);
+    EXPECT_EQ(a.residual_rms(), 0.0042);
   }
   e.mu_max = kNaN;
   EXPECT_FALSE(Publishable(e));

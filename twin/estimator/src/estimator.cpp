@@ -694,21 +694,28 @@ void WheelRailEstimator::SelectBound() {
   // k-th highest with k = n/2 (the highest for one to three axles), so that one axle's
   // transient (an observer lagging an anti-slip cut, an outlier that passed the gate) is not
   // the vehicle's bound.
-  std::array<std::pair<double, std::size_t>, kMaxAxles> v{};
+  // Insertion into a list sorted by decreasing effective bound (at most kMaxAxles entries).
+  std::array<double, kMaxAxles> val{};
+  std::array<std::size_t, kMaxAxles> idx{};
   std::size_t m = 0;
   for (std::size_t i = 0; i < vehicle_.axle_count; ++i) {
     if (axle_peak_[i] <= 0.0) continue;
-    v[m++] = {axle_peak_[i] - 2.0 * BoundAgeStd(axle_peak_age_s_[i]), i};
+    const double e = axle_peak_[i] - 2.0 * BoundAgeStd(axle_peak_age_s_[i]);
+    std::size_t j = m++;
+    for (; j > 0 && val[j - 1] < e; --j) {
+      val[j] = val[j - 1];
+      idx[j] = idx[j - 1];
+    }
+    val[j] = e;
+    idx[j] = i;
   }
   if (m == 0) {
     peak_mu_ = 0.0;
     peak_mu_age_s_ = 0.0;
     return;
   }
-  std::sort(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m),
-            [](const auto& a, const auto& b) { return a.first > b.first; });
   const std::size_t k = std::max<std::size_t>(1, vehicle_.axle_count / 2);
-  const std::size_t pick = v[std::min(k, m) - 1].second;
+  const std::size_t pick = idx[std::min(k, m) - 1];
   peak_mu_ = axle_peak_[pick];
   peak_mu_age_s_ = axle_peak_age_s_[pick];
 }

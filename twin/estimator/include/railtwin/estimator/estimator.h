@@ -1,7 +1,7 @@
 // Online wheel-rail adhesion estimator: axle speeds and drive torques in, available adhesion
 // (Polach's model) with its uncertainty out. Pure library: time is passed in, no I/O.
 //
-// Three stages per vehicle (docs/estimator.md):
+// Four stages per vehicle (docs/estimator.md):
 //  1. Per wheelset, a 2-state Kalman filter on x = [ω, F] with
 //       J dω/dt = T − r F,   dF/dt = white noise (random walk),
 //     measuring ω only. F (the adhesion force) comes out of the filter, no speed is
@@ -13,11 +13,15 @@
 //     measured, otherwise by the least-loaded axle's ω̂ r / (1 + s(μ_i)) with s from the current
 //     adhesion curve, while that axle is low on the curve (speed_correction_max_use).
 //  3. Rail condition: an extended Kalman filter on θ = [μ0, k_A, k_S, B] (A held at its prior) with
-//     random-walk process noise (forgetting), fed by every axle's (creepage, μ_used) pair at a
-//     decimated rate. μ_max and the optimal creepage at the current speed follow from
-//     railtwin::contact::FindAdhesionOptimum; their variances by linearised propagation
-//     (envelope theorem: ∂μ_max/∂θ = ∂μ_x(s_opt)/∂θ). The fit counts ("ok") only once the data
-//     have come to the peak: μ_used high and varying, and the creep at the fitted optimum.
+//     random-walk process noise (the stated rate at which held knowledge loses certainty), fed
+//     by every axle's (creepage, μ_used) pair at a decimated rate, its measurement variance
+//     including the model mismatch estimated from the innovations. Changes of rail: a CUSUM on
+//     the normalised innovations and a fit-against-bound contradiction test.
+//  4. Published μ_max: the posterior (MuMaxPosterior) on a wide uniform prior given the data's
+//     lower bound (held peak of the axles' μ_used, ageing at the fit's rate) and the fit's
+//     μ_max (railtwin::contact::FindAdhesionOptimum; σ by the envelope theorem plus the fit's
+//     extrapolation beyond the data and its contradiction with the bound), the fit weighted by
+//     the probability that the data have come near its peak. Health follows the posterior's σ.
 #pragma once
 
 #include <array>
@@ -356,9 +360,8 @@ class WheelRailEstimator {
   double residual_var_ = 0.0;                 // innovation variance beyond HPH' [-²]
   double bound_noise_var_ = 0.0;              // short-term scatter of the axles' μ_used [-²]
   std::uint64_t samples_used_ = 0;
-  double since_change_s_ = 1e9;
-  double peak_mu_age_s_ =
-      0.0;  // age of the held bound peak_mu_ [s]  // time since the last detected change [s]
+  double since_change_s_ = 1e9;  // time since the last detected change [s]
+  double peak_mu_age_s_ = 0.0;   // age of the held bound peak_mu_ [s]
   std::array<double, kMaxAxles> axle_peak_{};        // per-axle held peak of μ_used [-]
   std::array<double, kMaxAxles> axle_peak_age_s_{};  // and its age [s]
   double fit_mu_max_ = 0.0;  // μ_max and s_opt of the current fit (before health rules)
