@@ -249,7 +249,7 @@ struct ResumeResult {
 /// a uniform prior on [lower, upper], the fit's μ_max as a Gaussian measurement
 /// N(fit_mu, fit_std²) (fit_std = inf: no fit), and the data's lower bound
 /// μ_max >= bound measured with std bound_std > 0 (likelihood Φ((μ − bound)/bound_std)).
-/// Evaluated on a grid of 241 points over the support; mean and std are its moments, and
+/// Evaluated on a grid of 121 points over the support; mean and std are its moments, and
 /// Mass(lo, hi) the posterior probability of [lo, hi).
 class MuMaxPosterior {
  public:
@@ -260,7 +260,7 @@ class MuMaxPosterior {
   double Mass(double lo, double hi) const;
 
  private:
-  static constexpr std::size_t kGrid = 241;
+  static constexpr std::size_t kGrid = 121;
   std::array<double, kGrid> x_{}, w_{};
   double mean_ = 0.0, std_ = 0.0;
 };
@@ -360,8 +360,8 @@ class WheelRailEstimator {
   double residual_var_ = 0.0;                 // innovation variance beyond HPH' [-²]
   double bound_noise_var_ = 0.0;              // short-term scatter of the axles' μ_used [-²]
   std::uint64_t samples_used_ = 0;
-  double since_change_s_ = 1e9;  // time since the last detected change [s]
-  double peak_mu_age_s_ = 0.0;   // age of the held bound peak_mu_ [s]
+  double since_change_s_ = 1e9;                      // time since the last detected change [s]
+  double peak_mu_age_s_ = 0.0;                       // age of the held bound peak_mu_ [s]
   std::array<double, kMaxAxles> axle_peak_{};        // per-axle held peak of μ_used [-]
   std::array<double, kMaxAxles> axle_peak_age_s_{};  // and its age [s]
   double fit_mu_max_ = 0.0;  // μ_max and s_opt of the current fit (before health rules)
