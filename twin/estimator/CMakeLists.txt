@@ -4,7 +4,7 @@ add_library(railtwin_estimator
   src/estimator.cpp)
 add_library(railtwin::estimator ALIAS railtwin_estimator)
 target_include_directories(railtwin_estimator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(railtwin_estimator PUBLIC railtwin::contact)
+target_link_libraries(railtwin_estimator PUBLIC railtwin::contact PRIVATE railtwin::twin_validate)
 target_compile_features(railtwin_estimator PUBLIC cxx_std_20)
 railtwin_warnings(railtwin_estimator)
 

@@ -4,22 +4,20 @@
 #include <cmath>
 #include <numbers>
 #include <span>
-#include <sstream>
 #include <stdexcept>
+
+#include "railtwin/twin/validate.h"
 
 namespace railtwin::estimator {
 namespace {
 
+// Messages name the field and print the value exactly (railtwin::twin::FieldMessage).
 [[noreturn]] void Bad(const char* field, double value, const char* rule) {
-  std::ostringstream os;
-  os << "EstimatorConfig." << field << " = " << value << " " << rule;
-  throw std::invalid_argument(os.str());
+  twin::Reject("EstimatorConfig.", field, value, rule);
 }
-void Positive(const char* field, double v) {
-  if (!(std::isfinite(v) && v > 0.0)) Bad(field, v, "(must be finite and > 0)");
-}
+void Positive(const char* field, double v) { twin::RequirePositive("EstimatorConfig.", field, v); }
 void NonNegative(const char* field, double v) {
-  if (!(std::isfinite(v) && v >= 0.0)) Bad(field, v, "(must be finite and >= 0)");
+  twin::RequireNonNegative("EstimatorConfig.", field, v);
 }
 
 double NormalCdf(double x) { return 0.5 * std::erfc(-x / std::numbers::sqrt2); }
@@ -916,10 +914,8 @@ const Estimate& WheelRailEstimator::Update(const Sample& sample) {
 }
 
 std::string ResumeState::Validate() const {
-  std::ostringstream os;
-  auto bad = [&](const std::string& field, double v, const char* rule) {
-    os << "ResumeState." << field << " = " << v << " " << rule;
-    return os.str();
+  auto bad = [](const std::string& field, double v, const char* rule) {
+    return twin::FieldMessage("ResumeState.", field, v, rule);
   };
   if (!std::isfinite(time_s)) return bad("time_s", time_s, "(must be finite)");
   if (!(params.mu0 >= kMu0Min && params.mu0 <= kMu0Max)) {
@@ -994,9 +990,7 @@ ResumeResult WheelRailEstimator::Resume(const ResumeState& state, double elapsed
   constexpr std::size_t n = kParams;
   ResumeResult r;
   if (!(std::isfinite(elapsed_s) && elapsed_s >= 0.0)) {
-    std::ostringstream os;
-    os << "elapsed_s = " << elapsed_s << " (must be finite and >= 0)";
-    r.reason = os.str();
+    r.reason = twin::FieldMessage("", "elapsed_s", elapsed_s, "(must be finite and >= 0)");
     return r;
   }
   r.reason = state.Validate();

@@ -2,25 +2,21 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
 #include "railtwin/contact/hertz.h"
+#include "railtwin/twin/validate.h"
 
 namespace railtwin::estimator {
 namespace {
 
+// Messages name the field and print the value exactly (railtwin::twin::FieldMessage).
 [[noreturn]] void Bad(const char* field, double value, const char* rule) {
-  std::ostringstream os;
-  os << "EstimatorVehicle." << field << " = " << value << " " << rule;
-  throw std::invalid_argument(os.str());
+  twin::Reject("EstimatorVehicle.", field, value, rule);
 }
-
-void Positive(const char* field, double v) {
-  if (!(std::isfinite(v) && v > 0.0)) Bad(field, v, "(must be finite and > 0)");
-}
+void Positive(const char* field, double v) { twin::RequirePositive("EstimatorVehicle.", field, v); }
 void NonNegative(const char* field, double v) {
-  if (!(std::isfinite(v) && v >= 0.0)) Bad(field, v, "(must be finite and >= 0)");
+  twin::RequireNonNegative("EstimatorVehicle.", field, v);
 }
 
 }  // namespace
