@@ -177,6 +177,18 @@ WheelRailEstimator::WheelRailEstimator(EstimatorVehicle vehicle, EstimatorConfig
       config_.bands.begin(), config_.bands.end(),
       [](const ConditionBand& a, const ConditionBand& b) { return a.mu_max_min > b.mu_max_min; });
   patch_ = vehicle_.Patch();
+  obs_params_.wheel_radius_m = vehicle_.wheel_radius_m;
+  obs_params_.inertia_kgm2 = vehicle_.axle_inertia_kgm2;
+  obs_params_.wheel_load_N = vehicle_.wheel_load_N;
+  obs_params_.speed_noise_radps = config_.speed_noise_radps;
+  obs_params_.pulses_per_rev = config_.pulses_per_rev;
+  obs_params_.timer_resolution_s = config_.timer_resolution_s;
+  obs_params_.torque_noise_Nm = config_.torque_noise_Nm;
+  obs_params_.force_walk_N_per_sqrt_s = config_.force_walk_N_per_sqrt_s;
+  obs_params_.outlier_gate_sigma = config_.outlier_gate_sigma;
+  obs_params_.max_consecutive_rejects = config_.max_consecutive_rejects;
+  obs_params_.max_speed_radps = config_.max_speed_radps;
+  obs_params_.max_torque_Nm = config_.max_torque_Nm;
   q_ = vehicle_.wheel_load_N;
   eps_per_creep_ = std::numbers::pi * patch_.gab * patch_.coeff.c11 / (4.0 * q_);
   Reset();
@@ -184,7 +196,7 @@ WheelRailEstimator::WheelRailEstimator(EstimatorVehicle vehicle, EstimatorConfig
 
 void WheelRailEstimator::Reset() {
   const Counters keep = est_.counters;
-  obs_.fill(Observer{});
+  obs_.fill(WheelsetObserver{});
   last_time_ = kNoValue;
   v_ = 0.0;
   pv_ = 0.0;
@@ -236,98 +248,6 @@ double WheelRailEstimator::CurveMuEps(const contact::PolachParameters& p, double
   const double eps = eps_per_creep * s / mu;
   const double ka = p.kA * eps;
   return (2.0 / std::numbers::pi) * mu * (ka / (1.0 + ka * ka) + std::atan(p.kS * eps));
-}
-
-void WheelRailEstimator::StartObserver(Observer& o, double w) {
-  const double r2 = config_.speed_noise_radps * config_.speed_noise_radps;
-  o.w = w;
-  if (!o.init) {
-    // Quasi-static start (dω/dt ≈ 0): F = T/r, with a wide variance.
-    o.f = o.has_torque ? o.last_torque / vehicle_.wheel_radius_m : 0.0;
-    const double sf = 0.3 * 2.0 * q_;
-    o.p22 = sf * sf;
-  } else {
-    o.p22 = std::max(o.p22, 0.01 * 4.0 * q_ * q_);
-  }
-  o.p11 = r2;
-  o.p12 = 0.0;
-  o.rejects = 0;
-  o.lp_init = false;
-  o.init = true;
-}
-
-void WheelRailEstimator::StepObserver(std::size_t i, double dt, double z, double torque) {
-  Observer& o = obs_[i];
-  Counters& c = est_.counters;
-  double torque_var = config_.torque_noise_Nm * config_.torque_noise_Nm;
-  if (std::isfinite(torque) && std::fabs(torque) <= config_.max_torque_Nm) {
-    o.last_torque = torque;
-    o.has_torque = true;
-  } else {
-    if (std::isnan(torque)) {
-      ++c.missing;
-    } else {
-      ++c.rejected_value;
-    }
-    // Hold the last torque, with the uncertainty of a torque that may have moved.
-    const double hold = 0.05 * std::fabs(o.last_torque) + 2000.0;
-    torque_var += hold * hold;
-  }
-  const double T = o.last_torque;
-  if (o.init) {
-    const double J = vehicle_.axle_inertia_kgm2;
-    const double a = vehicle_.wheel_radius_m / J;
-    const double qf = config_.force_walk_N_per_sqrt_s * config_.force_walk_N_per_sqrt_s;
-    o.w += dt * (T - vehicle_.wheel_radius_m * o.f) / J;
-    const double adt = a * dt;
-    const double q11 = a * a * qf * dt * dt * dt / 3.0 + (dt / J) * (dt / J) * torque_var;
-    const double q12 = -a * qf * dt * dt / 2.0;
-    const double q22 = qf * dt;
-    const double p11 = o.p11 - 2.0 * adt * o.p12 + adt * adt * o.p22 + q11;
-    const double p12 = o.p12 - adt * o.p22 + q12;
-    o.p11 = p11;
-    o.p12 = p12;
-    o.p22 += q22;
-  }
-  if (std::isnan(z)) {
-    ++c.missing;
-    return;
-  }
-  if (!(std::fabs(z) <= config_.max_speed_radps)) {
-    ++c.rejected_value;
-    return;
-  }
-  if (!o.init || !o.has_torque) {
-    StartObserver(o, z);
-    ++c.axle_samples;
-    return;
-  }
-  const double quant = z * z * config_.timer_resolution_s * config_.pulses_per_rev /
-                       (2.0 * std::numbers::pi * std::sqrt(6.0));
-  const double R = config_.speed_noise_radps * config_.speed_noise_radps + quant * quant;
-  const double nu = z - o.w;
-  const double S = o.p11 + R;
-  const double g = config_.outlier_gate_sigma;
-  if (nu * nu > g * g * S) {
-    ++c.rejected_outlier;
-    if (++o.rejects >= config_.max_consecutive_rejects) {
-      // The measurements agree among themselves but not with the filter: the wheelset has
-      // really moved (e.g. a slip the random walk could not follow). Restart at them.
-      StartObserver(o, z);
-      ++c.restarts;
-    }
-    return;
-  }
-  o.rejects = 0;
-  const double k1 = o.p11 / S;
-  const double k2 = o.p12 / S;
-  o.w += k1 * nu;
-  o.f += k2 * nu;
-  const double p12 = o.p12;
-  o.p11 *= (1.0 - k1);
-  o.p12 = (1.0 - k1) * p12;
-  o.p22 -= k2 * p12;
-  ++c.axle_samples;
 }
 
 void WheelRailEstimator::SpeedUpdate(double z, double R) {
@@ -420,7 +340,7 @@ void WheelRailEstimator::FilterData(double dt) {
   const double b = config_.data_filter_s > 0.0 ? dt / (config_.data_filter_s + dt) : 1.0;
   const double bb = dt / (config_.bound_filter_s + dt);
   for (std::size_t i = 0; i < vehicle_.axle_count; ++i) {
-    Observer& o = obs_[i];
+    WheelsetObserver& o = obs_[i];
     if (!o.init) continue;
     const double s = (o.w * r - v_) / std::fabs(v_);
     if (!o.lp_init) {
@@ -588,7 +508,7 @@ void WheelRailEstimator::Identify(double dt) {
   spread_mean_ += alpha * dm;
   spread_var_ = (1.0 - alpha) * (spread_var_ + alpha * dm * dm);
   for (std::size_t i = 0; i < vehicle_.axle_count; ++i) {
-    const Observer& o = obs_[i];
+    const WheelsetObserver& o = obs_[i];
     if (!o.init || !o.lp_init) continue;
     // Creep along the direction of travel, signed like the force (reverse running included),
     // and μ_used at the axle's load, both low-passed (FilterData: the drive-train torsion mode).
@@ -871,7 +791,7 @@ const Estimate& WheelRailEstimator::Update(const Sample& sample) {
   est_.time_s = t;
   const std::size_t n = vehicle_.axle_count;
   for (std::size_t i = 0; i < n; ++i)
-    StepObserver(i, dt, sample.speed_radps[i], sample.torque_Nm[i]);
+    obs_[i].Step(dt, sample.speed_radps[i], sample.torque_Nm[i], obs_params_, est_.counters);
   StepSpeed(dt, sample.reference_speed_mps);
   FilterData(dt);
 
@@ -892,7 +812,7 @@ const Estimate& WheelRailEstimator::Update(const Sample& sample) {
   const double vden = std::max(std::fabs(v_), 0.1);
   double sum_f = 0.0, mu_hi = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    const Observer& o = obs_[i];
+    const WheelsetObserver& o = obs_[i];
     AxleEstimate& a = est_.axles[i];
     a.valid = o.init;
     a.force_N = o.f;

@@ -33,6 +33,7 @@
 
 #include "railtwin/contact/polach.h"
 #include "railtwin/estimator/vehicle.h"
+#include "railtwin/estimator/wheelset_observer.h"
 
 namespace railtwin::estimator {
 
@@ -161,17 +162,6 @@ struct AxleEstimate {
   bool valid = false;        ///< observer initialised
 };
 
-struct Counters {
-  std::uint64_t samples = 0;           ///< Update calls
-  std::uint64_t axle_samples = 0;      ///< axle speed values accepted
-  std::uint64_t rejected_time = 0;     ///< time NaN or not increasing: whole sample dropped
-  std::uint64_t rejected_value = 0;    ///< inf or implausible speed/torque/reference
-  std::uint64_t rejected_outlier = 0;  ///< speed or reference outside the innovation gate
-  std::uint64_t missing = 0;           ///< NaN speed or torque cells
-  std::uint64_t restarts = 0;          ///< observer restarts (gaps, persistent rejection)
-  std::uint64_t changes_detected = 0;  ///< rail-condition changes detected by the fit
-};
-
 struct Estimate {
   double time_s = kNoValue;
   std::size_t axle_count = 0;
@@ -298,19 +288,6 @@ class WheelRailEstimator {
   double CurveMu(const contact::PolachParameters& p, double creep, double speed_mps) const;
 
  private:
-  struct Observer {
-    double w = 0.0, f = 0.0;
-    double p11 = 0.0, p12 = 0.0, p22 = 0.0;
-    double last_torque = 0.0;
-    bool has_torque = false;
-    double s_lp = 0.0, f_lp = 0.0;  // low-passed creep and force (identification data)
-    double f_bound = 0.0;           // force low-passed for the lower bound (bound_filter_s)
-    bool lp_init = false;
-    bool init = false;
-    std::size_t rejects = 0;
-  };
-  void StartObserver(Observer& o, double w);
-  void StepObserver(std::size_t i, double dt, double w_meas, double torque);
   void StepSpeed(double dt, double ref);
   void StartSpeed(double v, double var);
   void SpeedUpdate(double z, double R);
@@ -340,7 +317,8 @@ class WheelRailEstimator {
   contact::PreparedPatch patch_;
   double eps_per_creep_ = 0.0;  // ε/s at μ = 1
   double q_ = 0.0;              // wheel load [N]
-  std::array<Observer, kMaxAxles> obs_{};
+  std::array<WheelsetObserver, kMaxAxles> obs_{};
+  WheelsetObserverParams obs_params_;
   std::array<double, kMaxAxles> load_{};      // wheel loads with the pitch transfer [N]
   std::array<double, kMaxAxles> eps_axle_{};  // creep-to-ε factor at those loads
   double last_time_ = kNoValue;
