@@ -189,6 +189,10 @@ WheelRailEstimator::WheelRailEstimator(EstimatorVehicle vehicle, EstimatorConfig
   obs_params_.max_consecutive_rejects = config_.max_consecutive_rejects;
   obs_params_.max_speed_radps = config_.max_speed_radps;
   obs_params_.max_torque_Nm = config_.max_torque_Nm;
+  speed_params_.vehicle_mass_kg = vehicle_.mass_kg;
+  speed_params_.train_mass_kg = vehicle_.train_mass_kg;
+  speed_params_.max_train_mass_ratio = config_.max_train_mass_ratio;
+  speed_params_.speed_walk_mps_per_sqrt_s = config_.speed_walk_mps_per_sqrt_s;
   q_ = vehicle_.wheel_load_N;
   eps_per_creep_ = std::numbers::pi * patch_.gab * patch_.coeff.c11 / (4.0 * q_);
   Reset();
@@ -198,12 +202,7 @@ void WheelRailEstimator::Reset() {
   const Counters keep = est_.counters;
   obs_.fill(WheelsetObserver{});
   last_time_ = kNoValue;
-  v_ = 0.0;
-  pv_ = 0.0;
-  pvw_ = 0.0;
-  pww_ = 0.0;
-  iw_ = 0.0;
-  v_init_ = false;
+  speed_ = VehicleSpeedFilter{};
   since_ref_s_ = 1e9;
   th_ = {config_.prior.mu0, config_.prior.kA, config_.prior.kS, config_.prior.B_spm};
   pth_.fill(0.0);
@@ -250,46 +249,15 @@ double WheelRailEstimator::CurveMuEps(const contact::PolachParameters& p, double
   return (2.0 / std::numbers::pi) * mu * (ka / (1.0 + ka * ka) + std::atan(p.kS * eps));
 }
 
-void WheelRailEstimator::SpeedUpdate(double z, double R) {
-  const double S = pv_ + R;
-  const double kv = pv_ / S, kw = pvw_ / S;
-  const double nu = z - v_;
-  v_ += kv * nu;
-  iw_ += kw * nu;
-  const double pv = pv_, pvw = pvw_;
-  pv_ = pv - pv * pv / S;
-  pvw_ = pvw - pv * pvw / S;
-  pww_ = std::max(pww_ - pvw * pvw / S, 1e-30);
-  // Inverse mass between the vehicle alone and the heaviest plausible train.
-  const double wmax = 1.0 / vehicle_.mass_kg;
-  iw_ = std::clamp(iw_, wmax / config_.max_train_mass_ratio, wmax);
-}
-
-void WheelRailEstimator::StartSpeed(double v, double var) {
-  v_ = v;
-  pv_ = var;
-  pvw_ = 0.0;
-  if (std::isnan(vehicle_.train_mass_kg)) {
-    // Unknown train: a wide prior on 1/m, identified from the reference speed (or the axles).
-    const double wmax = 1.0 / vehicle_.mass_kg;
-    iw_ = 0.3 * wmax;
-    pww_ = std::pow(0.35 * wmax, 2);
-  } else {
-    iw_ = 1.0 / vehicle_.train_mass_kg;
-    pww_ = std::pow(0.03 * iw_, 2);
-  }
-  v_init_ = true;
-}
-
 void WheelRailEstimator::StepSpeed(double dt, double ref) {
   Counters& c = est_.counters;
   const double r = vehicle_.wheel_radius_m;
   const bool ref_ok = std::isfinite(ref) && std::fabs(ref) < 200.0;
   if (!std::isnan(ref) && !ref_ok) ++c.rejected_value;
   const double ref_var = config_.reference_speed_noise_mps * config_.reference_speed_noise_mps;
-  if (!v_init_) {
+  if (!speed_.init) {
     if (ref_ok) {
-      StartSpeed(ref, ref_var);
+      speed_.Start(ref, ref_var, speed_params_);
       since_ref_s_ = 0.0;
       return;
     }
@@ -299,7 +267,9 @@ void WheelRailEstimator::StepSpeed(double dt, double ref) {
     for (std::size_t i = 0; i < vehicle_.axle_count; ++i) {
       if (obs_[i].init) wmin = std::min(wmin, obs_[i].w);
     }
-    if (wmin < HUGE_VAL) StartSpeed(wmin * r, std::pow(0.01 * std::fabs(wmin * r) + 0.05, 2));
+    if (wmin < HUGE_VAL) {
+      speed_.Start(wmin * r, std::pow(0.01 * std::fabs(wmin * r) + 0.05, 2), speed_params_);
+    }
     return;
   }
   // m dV/dt = ΣF − R(V) as dV/dt = w (ΣF − R(V)) with w = 1/m a state (EKF): a wrong or unknown
@@ -308,22 +278,17 @@ void WheelRailEstimator::StepSpeed(double dt, double ref) {
   for (std::size_t i = 0; i < vehicle_.axle_count; ++i) {
     if (obs_[i].init) sum_f += obs_[i].f;
   }
-  const double a = sum_f - vehicle_.Resistance(v_);
-  v_ += dt * a * iw_;
-  const double qv = config_.speed_walk_mps_per_sqrt_s * config_.speed_walk_mps_per_sqrt_s * dt;
-  const double da = dt * a;
-  pv_ += 2.0 * da * pvw_ + da * da * pww_ + qv;
-  pvw_ += da * pww_;
+  speed_.Predict(dt, sum_f - vehicle_.Resistance(speed_.v), speed_params_);
   since_ref_s_ += dt;
   if (ref_ok) {
-    const double nu = ref - v_;
-    const double S = pv_ + ref_var;
+    const double nu = ref - speed_.v;
+    const double S = speed_.pv + ref_var;
     const double g = config_.outlier_gate_sigma;
     if (nu * nu > g * g * S && since_ref_s_ < 1.0) {
       ++c.rejected_outlier;
       return;
     }
-    SpeedUpdate(ref, ref_var);
+    speed_.Update(ref, ref_var, speed_params_);
     since_ref_s_ = 0.0;
   }
 }
@@ -334,7 +299,7 @@ void WheelRailEstimator::FilterData(double dt) {
   // mode of an elastic drive (12-15 Hz on the Re 460), where the wheel speed swings against
   // the rotor. Unfiltered, the creep swings while the force estimate does not, and the pairs
   // trace a false curve (after a torque step or an anti-slip cut, mostly).
-  if (!v_init_ || std::fabs(v_) < config_.min_speed_mps) return;
+  if (!speed_.init || std::fabs(speed_.v) < config_.min_speed_mps) return;
   const double r = vehicle_.wheel_radius_m;
   // First-order low-pass, backward Euler (dt / (τ + dt)): no exp per sample.
   const double b = config_.data_filter_s > 0.0 ? dt / (config_.data_filter_s + dt) : 1.0;
@@ -342,7 +307,7 @@ void WheelRailEstimator::FilterData(double dt) {
   for (std::size_t i = 0; i < vehicle_.axle_count; ++i) {
     WheelsetObserver& o = obs_[i];
     if (!o.init) continue;
-    const double s = (o.w * r - v_) / std::fabs(v_);
+    const double s = (o.w * r - speed_.v) / std::fabs(speed_.v);
     if (!o.lp_init) {
       o.s_lp = s;
       o.f_lp = o.f;
@@ -452,7 +417,7 @@ void WheelRailEstimator::Identify(double dt) {
   // prior: scaling row and column keeps the matrix positive semi-definite).
   Forget(dt);
   since_change_s_ += dt;
-  if (!v_init_ || std::fabs(v_) < config_.min_speed_mps) return;
+  if (!speed_.init || std::fabs(speed_.v) < config_.min_speed_mps) return;
   const double r = vehicle_.wheel_radius_m;
   UpdateLoads();
 
@@ -481,15 +446,15 @@ void WheelRailEstimator::Identify(double dt) {
     // (StepSpeed): the creep, and through it the fit, is then honestly less certain.
     const double mu_cap = fit_mu_max_ > 0.0 ? config_.speed_correction_max_use * fit_mu_max_ : 0.1;
     if (best >= 0 && best_mu < mu_cap) {
-      const double s =
-          std::copysign(InverseCreep(best_mu, std::fabs(v_), eps_axle_[best]), obs_[best].f * v_);
+      const double s = std::copysign(InverseCreep(best_mu, std::fabs(speed_.v), eps_axle_[best]),
+                                     obs_[best].f * speed_.v);
       const double vm = obs_[best].w * r / (1.0 + s);
       // Creep from the curve: 30 % relative uncertainty (parameters, A at its prior) + a floor.
       const double ss = 0.3 * std::fabs(s) + 2e-4;
       const double R = std::pow(std::fabs(vm) * ss, 2) + obs_[best].p11 * r * r;
-      const double S = pv_ + R;
-      const double nu = vm - v_;
-      if (nu * nu < 25.0 * S) SpeedUpdate(vm, R);
+      const double S = speed_.pv + R;
+      const double nu = vm - speed_.v;
+      if (nu * nu < 25.0 * S) speed_.Update(vm, R, speed_params_);
     }
   }
 
@@ -543,7 +508,7 @@ void WheelRailEstimator::Identify(double dt) {
     // Creeps beyond 0.3 (a wheel spinning on a rail much slipperier than the torque) do not
     // shape the fit, but they are evidence for the change detector (at 0.3).
     const bool fit_datum = std::fabs(s) <= 0.3;
-    const double as = std::min(std::fabs(s), 0.3), amu = std::fabs(mu), av = std::fabs(v_);
+    const double as = std::min(std::fabs(s), 0.3), amu = std::fabs(mu), av = std::fabs(speed_.v);
     const contact::PolachParameters p = WithTheta(config_.prior, th_);
     const double h = CurveMuEps(p, as, av, eps_c);
     std::array<double, n> H{};
@@ -555,7 +520,7 @@ void WheelRailEstimator::Identify(double dt) {
     }
     const double ds = 1e-3 * as + 1e-7;
     const double dmu_ds = (CurveMuEps(p, as + ds, av, eps_c) - h) / ds;
-    const double sigma_s = std::sqrt(pv_ + o.p11 * r * r) / av;
+    const double sigma_s = std::sqrt(speed_.pv + o.p11 * r * r) / av;
     const double R0 = o.p22 / (two_q * two_q) + config_.model_noise_mu * config_.model_noise_mu +
                       dmu_ds * dmu_ds * sigma_s * sigma_s;
     std::array<double, n> PH{};
@@ -644,7 +609,7 @@ void WheelRailEstimator::RefreshOutputs() {
   est_.params = p;
   for (std::size_t k = 0; k < n; ++k)
     est_.params_std[k] = std::sqrt(std::max(pth_[k * n + k], 0.0));
-  const double v = std::max(std::fabs(v_), 0.1);
+  const double v = std::max(std::fabs(speed_.v), 0.1);
   const contact::AdhesionOptimum opt = contact::FindAdhesionOptimum(patch_, p, v);
   const double s0 = opt.creep_opt;
   const double m0 = CurveMu(p, s0, v);
@@ -714,7 +679,7 @@ void WheelRailEstimator::RefreshOutputs() {
   const double c2 = peak_mu_ > 0.0 ? conflict * conflict : 0.0;
   const double fit_var = own_var + extrap * extrap + c2;
   const double bound_std = std::sqrt(bound_var + c2);
-  const bool has_data = est_.counters.axle_samples > 0 && v_init_;
+  const bool has_data = est_.counters.axle_samples > 0 && speed_.init;
   est_.mu_bound = peak_mu_ > 0.0 ? bound : 0.0;
   // Two hypotheses: the fit has located the peak (H1: the posterior given the fit and the
   // bound), or it has not (H0: the bound and the prior alone). A fit can bend at data far below
@@ -783,7 +748,7 @@ const Estimate& WheelRailEstimator::Update(const Sample& sample) {
   if (dt > config_.max_gap_s) {
     // Too long to bridge by prediction: restart the dynamic filters, keep the rail estimate.
     for (auto& o : obs_) o.init = false;
-    v_init_ = false;
+    speed_.init = false;
     ++c.restarts;
     dt = 0.0;
   }
@@ -809,7 +774,7 @@ const Estimate& WheelRailEstimator::Update(const Sample& sample) {
 
   const double r = vehicle_.wheel_radius_m;
   const double two_q = 2.0 * q_;
-  const double vden = std::max(std::fabs(v_), 0.1);
+  const double vden = std::max(std::fabs(speed_.v), 0.1);
   double sum_f = 0.0, mu_hi = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     const WheelsetObserver& o = obs_[i];
@@ -820,15 +785,15 @@ const Estimate& WheelRailEstimator::Update(const Sample& sample) {
     a.omega_radps = o.w;
     a.load_N = 2.0 * load_[i];
     a.mu_used = o.f / a.load_N;
-    a.creep = (o.w * r - v_) / vden;
+    a.creep = (o.w * r - speed_.v) / vden;
     sum_f += o.f;
     mu_hi = std::max(mu_hi, std::fabs(a.mu_used));
   }
   est_.mu_used = sum_f / (two_q * static_cast<double>(n));
   est_.mu_used_max = mu_hi;
-  est_.vehicle_speed_mps = v_;
-  est_.vehicle_speed_std_mps = std::sqrt(std::max(pv_, 0.0));
-  est_.train_mass_kg = iw_ > 0.0 ? 1.0 / iw_ : kNoValue;
+  est_.vehicle_speed_mps = speed_.v;
+  est_.vehicle_speed_std_mps = std::sqrt(std::max(speed_.pv, 0.0));
+  est_.train_mass_kg = speed_.iw > 0.0 ? 1.0 / speed_.iw : kNoValue;
   est_.speed_from_reference = since_ref_s_ < 1.0;
   return est_;
 }
@@ -928,7 +893,7 @@ ResumeResult WheelRailEstimator::Resume(const ResumeState& state, double elapsed
   // The optimum of the resumed fit at the speed it was taken at (else at the current speed),
   // to turn the memories, kept relative to it, back into the held peaks.
   double v = std::isfinite(state.vehicle_speed_mps) ? std::fabs(state.vehicle_speed_mps) : 20.0;
-  if (v_init_) v = std::fabs(v_);
+  if (speed_.init) v = std::fabs(speed_.v);
   const contact::PolachParameters p = WithTheta(config_.prior, th_);
   const contact::AdhesionOptimum opt = contact::FindAdhesionOptimum(patch_, p, std::max(v, 0.1));
   fit_mu_max_ = opt.mu_max;
@@ -968,7 +933,7 @@ ResumeState WheelRailEstimator::Snapshot() const {
   s.mu_max = est_.mu_max;
   s.mu_max_std = est_.mu_max_std;
   s.creep_opt = est_.creep_opt;
-  s.vehicle_speed_mps = v_init_ ? v_ : kNoValue;
+  s.vehicle_speed_mps = speed_.init ? speed_.v : kNoValue;
   s.excitation = excite_;
   s.excitation_spread =
       fit_mu_max_ > 0.0 ? std::sqrt(std::max(spread_var_, 0.0)) / fit_mu_max_ : 0.0;

@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "railtwin/contact/polach.h"
+#include "railtwin/estimator/speed_filter.h"
 #include "railtwin/estimator/vehicle.h"
 #include "railtwin/estimator/wheelset_observer.h"
 
@@ -289,8 +290,6 @@ class WheelRailEstimator {
 
  private:
   void StepSpeed(double dt, double ref);
-  void StartSpeed(double v, double var);
-  void SpeedUpdate(double z, double R);
   void Identify(double dt);
   /// Random walk of θ over dt (InflateCovariance) and decay of the held peaks.
   void Forget(double dt);
@@ -322,9 +321,8 @@ class WheelRailEstimator {
   std::array<double, kMaxAxles> load_{};      // wheel loads with the pitch transfer [N]
   std::array<double, kMaxAxles> eps_axle_{};  // creep-to-ε factor at those loads
   double last_time_ = kNoValue;
-  double v_ = 0.0, pv_ = 0.0;                // speed and its variance
-  double iw_ = 0.0, pvw_ = 0.0, pww_ = 0.0;  // 1/m, covariances
-  bool v_init_ = false;
+  VehicleSpeedFilter speed_;
+  VehicleSpeedParams speed_params_;
   double since_ref_s_ = 1e9;
   std::array<double, kParams> th_{};
   std::array<double, kParams * kParams> pth_{};
