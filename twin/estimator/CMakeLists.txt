@@ -3,6 +3,7 @@ add_library(railtwin_estimator
   src/vehicle.cpp
   src/wheelset_observer.cpp
   src/speed_filter.cpp
+  src/mu_max_posterior.cpp
   src/estimator.cpp)
 add_library(railtwin::estimator ALIAS railtwin_estimator)
 target_include_directories(railtwin_estimator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "railtwin/contact/polach.h"
+#include "railtwin/estimator/mu_max_posterior.h"
 #include "railtwin/estimator/speed_filter.h"
 #include "railtwin/estimator/vehicle.h"
 #include "railtwin/estimator/wheelset_observer.h"
@@ -234,26 +235,6 @@ struct ResumeResult {
   std::string reason;  ///< why not (empty when resumed)
   /// Standard deviations of θ after the re-inflation for the elapsed time [μ0, k_A, k_S, B].
   std::array<double, kParams> params_std{};
-};
-
-/// The posterior of μ_max that the estimator publishes (docs/estimator.md, "Published μ_max"):
-/// a uniform prior on [lower, upper], the fit's μ_max as a Gaussian measurement
-/// N(fit_mu, fit_std²) (fit_std = inf: no fit), and the data's lower bound
-/// μ_max >= bound measured with std bound_std > 0 (likelihood Φ((μ − bound)/bound_std)).
-/// Evaluated on a grid of 121 points over the support; mean and std are its moments, and
-/// Mass(lo, hi) the posterior probability of [lo, hi).
-class MuMaxPosterior {
- public:
-  MuMaxPosterior(double fit_mu, double fit_std, double bound, double bound_std, double lower,
-                 double upper);
-  double mean() const { return mean_; }
-  double std() const { return std_; }
-  double Mass(double lo, double hi) const;
-
- private:
-  static constexpr std::size_t kGrid = 121;
-  std::array<double, kGrid> x_{}, w_{};
-  double mean_ = 0.0, std_ = 0.0;
 };
 
 class WheelRailEstimator {
