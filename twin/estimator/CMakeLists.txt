@@ -1,10 +1,13 @@
 # railtwin::estimator: online wheel-rail adhesion estimator (pure library).
 add_library(railtwin_estimator
   src/vehicle.cpp
+  src/wheelset_observer.cpp
+  src/speed_filter.cpp
+  src/mu_max_posterior.cpp
   src/estimator.cpp)
 add_library(railtwin::estimator ALIAS railtwin_estimator)
 target_include_directories(railtwin_estimator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(railtwin_estimator PUBLIC railtwin::contact)
+target_link_libraries(railtwin_estimator PUBLIC railtwin::contact PRIVATE railtwin::twin_validate)
 target_compile_features(railtwin_estimator PUBLIC cxx_std_20)
 railtwin_warnings(railtwin_estimator)
 
@@ -21,6 +24,20 @@ if(RAILTWIN_BUILD_BENCHMARKS)
   target_link_libraries(railtwin_estimator_bench PRIVATE railtwin::estimator benchmark::benchmark)
   railtwin_warnings(railtwin_estimator_bench)
 endif()
+
+# The field plant (not the estimator's model) and the robustness matrix on it.
+add_library(railtwin_estimator_field STATIC test/field_plant.cpp)
+target_include_directories(railtwin_estimator_field PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/test)
+target_link_libraries(railtwin_estimator_field PUBLIC railtwin::estimator railtwin::controller)
+railtwin_warnings(railtwin_estimator_field)
+
+railtwin_test(railtwin_estimator_field_test
+  SOURCES test/estimator_field_test.cpp
+  LIBS railtwin_estimator_field)
+
+add_executable(railtwin_estimator_matrix bench/estimator_matrix.cpp)
+target_link_libraries(railtwin_estimator_matrix PRIVATE railtwin_estimator_field)
+railtwin_warnings(railtwin_estimator_matrix)
 
 # On runs of the vehicle-dynamics model (railtwin::vehicle), generated in the test.
 railtwin_test(railtwin_estimator_vehicle_test

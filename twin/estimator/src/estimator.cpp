@@ -4,25 +4,21 @@
 #include <cmath>
 #include <numbers>
 #include <span>
-#include <sstream>
 #include <stdexcept>
+
+#include "railtwin/twin/validate.h"
 
 namespace railtwin::estimator {
 namespace {
 
+// Messages name the field and print the value exactly (railtwin::twin::FieldMessage).
 [[noreturn]] void Bad(const char* field, double value, const char* rule) {
-  std::ostringstream os;
-  os << "EstimatorConfig." << field << " = " << value << " " << rule;
-  throw std::invalid_argument(os.str());
+  twin::Reject("EstimatorConfig.", field, value, rule);
 }
-void Positive(const char* field, double v) {
-  if (!(std::isfinite(v) && v > 0.0)) Bad(field, v, "(must be finite and > 0)");
-}
+void Positive(const char* field, double v) { twin::RequirePositive("EstimatorConfig.", field, v); }
 void NonNegative(const char* field, double v) {
-  if (!(std::isfinite(v) && v >= 0.0)) Bad(field, v, "(must be finite and >= 0)");
+  twin::RequireNonNegative("EstimatorConfig.", field, v);
 }
-
-double NormalCdf(double x) { return 0.5 * std::erfc(-x / std::numbers::sqrt2); }
 
 // Parameter bounds: the EKF state is projected back into them after each update so that every
 // θ is a valid PolachParameters (kS <= kA <= 1, mu0 > 0).
@@ -90,25 +86,19 @@ void EstimatorConfig::Validate() const {
   Positive("prior_std_kS", prior_std_kS);
   Positive("prior_std_B_spm", prior_std_B_spm);
   NonNegative("walk_B_spm_per_sqrt_s", walk_B_spm_per_sqrt_s);
-  if (!(min_excitation >= 0.0 && min_excitation <= 1.0)) {
-    Bad("min_excitation", min_excitation, "(must be in [0, 1])");
-  }
   Positive("excitation_memory_s", excitation_memory_s);
-  NonNegative("min_spread", min_spread);
-  NonNegative("min_creep_reach", min_creep_reach);
-  if (!(min_reach_mu_fraction >= 0.0 && min_reach_mu_fraction <= 1.0)) {
-    Bad("min_reach_mu_fraction", min_reach_mu_fraction, "(must be in [0, 1])");
-  }
-  NonNegative("min_creep_sweep", min_creep_sweep);
   NonNegative("data_filter_s", data_filter_s);
   Positive("spread_memory_s", spread_memory_s);
-  if (change_detect_rejects < 1) Bad("change_detect_rejects", 0.0, "(must be >= 1)");
-  if (!(change_detect_weight > 0.0 && change_detect_weight <= 1.0)) {
-    Bad("change_detect_weight", change_detect_weight, "(must be in (0, 1])");
+  Positive("change_cusum_k", change_cusum_k);
+  Positive("change_cusum_h", change_cusum_h);
+  Positive("mismatch_memory_s", mismatch_memory_s);
+  Positive("bound_filter_s", bound_filter_s);
+  if (!(fit_use_knee > 0.0 && fit_use_knee <= 1.0)) {
+    Bad("fit_use_knee", fit_use_knee, "(must be in (0, 1])");
   }
-  Positive("change_detect_threshold", change_detect_threshold);
-  if (!(mu_max_upper > 0.0 && mu_max_upper <= 2.0))
-    Bad("mu_max_upper", mu_max_upper, "(must be in (0, 2])");
+  NonNegative("mu_max_lower", mu_max_lower);
+  if (!(mu_max_upper > mu_max_lower && mu_max_upper <= 2.0))
+    Bad("mu_max_upper", mu_max_upper, "(must be in (mu_max_lower, 2])");
   NonNegative("walk_mu0_per_sqrt_s", walk_mu0_per_sqrt_s);
   NonNegative("walk_kA_per_sqrt_s", walk_kA_per_sqrt_s);
   NonNegative("walk_kS_per_sqrt_s", walk_kS_per_sqrt_s);
@@ -134,6 +124,22 @@ WheelRailEstimator::WheelRailEstimator(EstimatorVehicle vehicle, EstimatorConfig
       config_.bands.begin(), config_.bands.end(),
       [](const ConditionBand& a, const ConditionBand& b) { return a.mu_max_min > b.mu_max_min; });
   patch_ = vehicle_.Patch();
+  obs_params_.wheel_radius_m = vehicle_.wheel_radius_m;
+  obs_params_.inertia_kgm2 = vehicle_.axle_inertia_kgm2;
+  obs_params_.wheel_load_N = vehicle_.wheel_load_N;
+  obs_params_.speed_noise_radps = config_.speed_noise_radps;
+  obs_params_.pulses_per_rev = config_.pulses_per_rev;
+  obs_params_.timer_resolution_s = config_.timer_resolution_s;
+  obs_params_.torque_noise_Nm = config_.torque_noise_Nm;
+  obs_params_.force_walk_N_per_sqrt_s = config_.force_walk_N_per_sqrt_s;
+  obs_params_.outlier_gate_sigma = config_.outlier_gate_sigma;
+  obs_params_.max_consecutive_rejects = config_.max_consecutive_rejects;
+  obs_params_.max_speed_radps = config_.max_speed_radps;
+  obs_params_.max_torque_Nm = config_.max_torque_Nm;
+  speed_params_.vehicle_mass_kg = vehicle_.mass_kg;
+  speed_params_.train_mass_kg = vehicle_.train_mass_kg;
+  speed_params_.max_train_mass_ratio = config_.max_train_mass_ratio;
+  speed_params_.speed_walk_mps_per_sqrt_s = config_.speed_walk_mps_per_sqrt_s;
   q_ = vehicle_.wheel_load_N;
   eps_per_creep_ = std::numbers::pi * patch_.gab * patch_.coeff.c11 / (4.0 * q_);
   Reset();
@@ -141,14 +147,9 @@ WheelRailEstimator::WheelRailEstimator(EstimatorVehicle vehicle, EstimatorConfig
 
 void WheelRailEstimator::Reset() {
   const Counters keep = est_.counters;
-  obs_.fill(Observer{});
+  obs_.fill(WheelsetObserver{});
   last_time_ = kNoValue;
-  v_ = 0.0;
-  pv_ = 0.0;
-  pvw_ = 0.0;
-  pww_ = 0.0;
-  iw_ = 0.0;
-  v_init_ = false;
+  speed_ = VehicleSpeedFilter{};
   since_ref_s_ = 1e9;
   th_ = {config_.prior.mu0, config_.prior.kA, config_.prior.kS, config_.prior.B_spm};
   pth_.fill(0.0);
@@ -158,16 +159,18 @@ void WheelRailEstimator::Reset() {
   eps_axle_.fill(eps_per_creep_);
   excite_ = 0.0;
   peak_mu_ = 0.0;
+  peak_mu_age_s_ = 0.0;
+  axle_peak_.fill(0.0);
+  axle_peak_age_s_.fill(0.0);
   peak_creep_ = 0.0;
-  peak_sweep_creep_ = 0.0;
-  creep_mean_.fill(0.0);
-  creep_var_.fill(0.0);
-  mu_mean_.fill(0.0);
-  mu_var_.fill(0.0);
   spread_mean_ = 0.0;
   spread_var_ = 0.0;
-  gate_rejects_ = 0;
-  innov_mean_ = 0.0;
+  cusum_pos_ = cusum_neg_ = 0.0;
+  mismatch_var_ = 0.0;
+  residual_ms_ = 0.0;
+  residual_var_ = 0.0;
+  bound_noise_var_ = 0.0;
+  samples_used_ = 0;
   fit_mu_max_ = 0.0;
   fit_creep_opt_ = 0.0;
   ident_acc_s_ = 0.0;
@@ -193,138 +196,15 @@ double WheelRailEstimator::CurveMuEps(const contact::PolachParameters& p, double
   return (2.0 / std::numbers::pi) * mu * (ka / (1.0 + ka * ka) + std::atan(p.kS * eps));
 }
 
-void WheelRailEstimator::StartObserver(Observer& o, double w) {
-  const double r2 = config_.speed_noise_radps * config_.speed_noise_radps;
-  o.w = w;
-  if (!o.init) {
-    // Quasi-static start (dω/dt ≈ 0): F = T/r, with a wide variance.
-    o.f = o.has_torque ? o.last_torque / vehicle_.wheel_radius_m : 0.0;
-    const double sf = 0.3 * 2.0 * q_;
-    o.p22 = sf * sf;
-  } else {
-    o.p22 = std::max(o.p22, 0.01 * 4.0 * q_ * q_);
-  }
-  o.p11 = r2;
-  o.p12 = 0.0;
-  o.rejects = 0;
-  o.lp_init = false;
-  o.init = true;
-}
-
-void WheelRailEstimator::StepObserver(std::size_t i, double dt, double z, double torque) {
-  Observer& o = obs_[i];
-  Counters& c = est_.counters;
-  double torque_var = config_.torque_noise_Nm * config_.torque_noise_Nm;
-  if (std::isfinite(torque) && std::fabs(torque) <= config_.max_torque_Nm) {
-    o.last_torque = torque;
-    o.has_torque = true;
-  } else {
-    if (std::isnan(torque)) {
-      ++c.missing;
-    } else {
-      ++c.rejected_value;
-    }
-    // Hold the last torque, with the uncertainty of a torque that may have moved.
-    const double hold = 0.05 * std::fabs(o.last_torque) + 2000.0;
-    torque_var += hold * hold;
-  }
-  const double T = o.last_torque;
-  if (o.init) {
-    const double J = vehicle_.axle_inertia_kgm2;
-    const double a = vehicle_.wheel_radius_m / J;
-    const double qf = config_.force_walk_N_per_sqrt_s * config_.force_walk_N_per_sqrt_s;
-    o.w += dt * (T - vehicle_.wheel_radius_m * o.f) / J;
-    const double adt = a * dt;
-    const double q11 = a * a * qf * dt * dt * dt / 3.0 + (dt / J) * (dt / J) * torque_var;
-    const double q12 = -a * qf * dt * dt / 2.0;
-    const double q22 = qf * dt;
-    const double p11 = o.p11 - 2.0 * adt * o.p12 + adt * adt * o.p22 + q11;
-    const double p12 = o.p12 - adt * o.p22 + q12;
-    o.p11 = p11;
-    o.p12 = p12;
-    o.p22 += q22;
-  }
-  if (std::isnan(z)) {
-    ++c.missing;
-    return;
-  }
-  if (!(std::fabs(z) <= config_.max_speed_radps)) {
-    ++c.rejected_value;
-    return;
-  }
-  if (!o.init || !o.has_torque) {
-    StartObserver(o, z);
-    ++c.axle_samples;
-    return;
-  }
-  const double quant = z * z * config_.timer_resolution_s * config_.pulses_per_rev /
-                       (2.0 * std::numbers::pi * std::sqrt(6.0));
-  const double R = config_.speed_noise_radps * config_.speed_noise_radps + quant * quant;
-  const double nu = z - o.w;
-  const double S = o.p11 + R;
-  const double g = config_.outlier_gate_sigma;
-  if (nu * nu > g * g * S) {
-    ++c.rejected_outlier;
-    if (++o.rejects >= config_.max_consecutive_rejects) {
-      // The measurements agree among themselves but not with the filter: the wheelset has
-      // really moved (e.g. a slip the random walk could not follow). Restart at them.
-      StartObserver(o, z);
-      ++c.restarts;
-    }
-    return;
-  }
-  o.rejects = 0;
-  const double k1 = o.p11 / S;
-  const double k2 = o.p12 / S;
-  o.w += k1 * nu;
-  o.f += k2 * nu;
-  const double p12 = o.p12;
-  o.p11 *= (1.0 - k1);
-  o.p12 = (1.0 - k1) * p12;
-  o.p22 -= k2 * p12;
-  ++c.axle_samples;
-}
-
-void WheelRailEstimator::SpeedUpdate(double z, double R) {
-  const double S = pv_ + R;
-  const double kv = pv_ / S, kw = pvw_ / S;
-  const double nu = z - v_;
-  v_ += kv * nu;
-  iw_ += kw * nu;
-  const double pv = pv_, pvw = pvw_;
-  pv_ = pv - pv * pv / S;
-  pvw_ = pvw - pv * pvw / S;
-  pww_ = std::max(pww_ - pvw * pvw / S, 1e-30);
-  // Inverse mass between the vehicle alone and the heaviest plausible train.
-  const double wmax = 1.0 / vehicle_.mass_kg;
-  iw_ = std::clamp(iw_, wmax / config_.max_train_mass_ratio, wmax);
-}
-
-void WheelRailEstimator::StartSpeed(double v, double var) {
-  v_ = v;
-  pv_ = var;
-  pvw_ = 0.0;
-  if (std::isnan(vehicle_.train_mass_kg)) {
-    // Unknown train: a wide prior on 1/m, identified from the reference speed (or the axles).
-    const double wmax = 1.0 / vehicle_.mass_kg;
-    iw_ = 0.3 * wmax;
-    pww_ = std::pow(0.35 * wmax, 2);
-  } else {
-    iw_ = 1.0 / vehicle_.train_mass_kg;
-    pww_ = std::pow(0.03 * iw_, 2);
-  }
-  v_init_ = true;
-}
-
 void WheelRailEstimator::StepSpeed(double dt, double ref) {
   Counters& c = est_.counters;
   const double r = vehicle_.wheel_radius_m;
   const bool ref_ok = std::isfinite(ref) && std::fabs(ref) < 200.0;
   if (!std::isnan(ref) && !ref_ok) ++c.rejected_value;
   const double ref_var = config_.reference_speed_noise_mps * config_.reference_speed_noise_mps;
-  if (!v_init_) {
+  if (!speed_.init) {
     if (ref_ok) {
-      StartSpeed(ref, ref_var);
+      speed_.Start(ref, ref_var, speed_params_);
       since_ref_s_ = 0.0;
       return;
     }
@@ -334,7 +214,9 @@ void WheelRailEstimator::StepSpeed(double dt, double ref) {
     for (std::size_t i = 0; i < vehicle_.axle_count; ++i) {
       if (obs_[i].init) wmin = std::min(wmin, obs_[i].w);
     }
-    if (wmin < HUGE_VAL) StartSpeed(wmin * r, std::pow(0.01 * std::fabs(wmin * r) + 0.05, 2));
+    if (wmin < HUGE_VAL) {
+      speed_.Start(wmin * r, std::pow(0.01 * std::fabs(wmin * r) + 0.05, 2), speed_params_);
+    }
     return;
   }
   // m dV/dt = ΣF − R(V) as dV/dt = w (ΣF − R(V)) with w = 1/m a state (EKF): a wrong or unknown
@@ -343,22 +225,17 @@ void WheelRailEstimator::StepSpeed(double dt, double ref) {
   for (std::size_t i = 0; i < vehicle_.axle_count; ++i) {
     if (obs_[i].init) sum_f += obs_[i].f;
   }
-  const double a = sum_f - vehicle_.Resistance(v_);
-  v_ += dt * a * iw_;
-  const double qv = config_.speed_walk_mps_per_sqrt_s * config_.speed_walk_mps_per_sqrt_s * dt;
-  const double da = dt * a;
-  pv_ += 2.0 * da * pvw_ + da * da * pww_ + qv;
-  pvw_ += da * pww_;
+  speed_.Predict(dt, sum_f - vehicle_.Resistance(speed_.v), speed_params_);
   since_ref_s_ += dt;
   if (ref_ok) {
-    const double nu = ref - v_;
-    const double S = pv_ + ref_var;
+    const double nu = ref - speed_.v;
+    const double S = speed_.pv + ref_var;
     const double g = config_.outlier_gate_sigma;
     if (nu * nu > g * g * S && since_ref_s_ < 1.0) {
       ++c.rejected_outlier;
       return;
     }
-    SpeedUpdate(ref, ref_var);
+    speed_.Update(ref, ref_var, speed_params_);
     since_ref_s_ = 0.0;
   }
 }
@@ -369,21 +246,24 @@ void WheelRailEstimator::FilterData(double dt) {
   // mode of an elastic drive (12-15 Hz on the Re 460), where the wheel speed swings against
   // the rotor. Unfiltered, the creep swings while the force estimate does not, and the pairs
   // trace a false curve (after a torque step or an anti-slip cut, mostly).
-  if (!v_init_ || std::fabs(v_) < config_.min_speed_mps) return;
+  if (!speed_.init || std::fabs(speed_.v) < config_.min_speed_mps) return;
   const double r = vehicle_.wheel_radius_m;
   // First-order low-pass, backward Euler (dt / (τ + dt)): no exp per sample.
   const double b = config_.data_filter_s > 0.0 ? dt / (config_.data_filter_s + dt) : 1.0;
+  const double bb = dt / (config_.bound_filter_s + dt);
   for (std::size_t i = 0; i < vehicle_.axle_count; ++i) {
-    Observer& o = obs_[i];
+    WheelsetObserver& o = obs_[i];
     if (!o.init) continue;
-    const double s = (o.w * r - v_) / std::fabs(v_);
+    const double s = (o.w * r - speed_.v) / std::fabs(speed_.v);
     if (!o.lp_init) {
       o.s_lp = s;
       o.f_lp = o.f;
+      o.f_bound = o.f;
       o.lp_init = true;
     } else {
       o.s_lp += b * (s - o.s_lp);
       o.f_lp += b * (o.f - o.f_lp);
+      o.f_bound += bb * (o.f - o.f_bound);
     }
   }
 }
@@ -424,9 +304,18 @@ void WheelRailEstimator::Forget(double dt) {
   InflateCovariance(dt);
   const double decay = std::exp(-dt / config_.excitation_memory_s);
   peak_creep_ *= decay;
-  peak_sweep_creep_ *= decay;
   excite_ *= decay;
-  peak_mu_ *= decay;
+  peak_mu_age_s_ += dt;
+  for (double& a : axle_peak_age_s_) a += dt;
+}
+
+double WheelRailEstimator::BoundAgeStd() const { return BoundAgeStd(peak_mu_age_s_); }
+
+double WheelRailEstimator::BoundAgeStd(double age_s) const {
+  // The rail may have changed since the bound was measured, at the rate the fit's random walk
+  // allows: σ² grows as (walk of μ0 · μ_max/μ0)² per second, the fit's own rate for μ_max.
+  const double scale = fit_mu_max_ > 0.0 && th_[0] > 0.0 ? fit_mu_max_ / th_[0] : 1.0;
+  return config_.walk_mu0_per_sqrt_s * scale * std::sqrt(age_s);
 }
 
 void WheelRailEstimator::InflateCovariance(double dt) {
@@ -451,20 +340,21 @@ void WheelRailEstimator::ChangeDetected() {
   constexpr std::size_t n = kParams;
   const auto sd = PriorStd();
   for (std::size_t a = 0; a < n; ++a) pth_[a * n + a] += 0.25 * sd[a] * sd[a];
-  // The health memories describe the data of the old rail: a creep reached there says nothing
-  // about the peak of the new one. Kept, they let a fit count for up to excitation_memory_s
-  // on data of another condition (twin demo, wet -> dry at 24 s: the wet phase's creeps of
-  // 0.078 held the creep reach of the dry fit (s_opt 0.05) above 0.8 until 31 s, then it fell
-  // below and the estimate jumped from the fit, 0.40, to the interval [0.42, 0.6] as
-  // 0.51 +- 0.045). The held peaks restart from the present data (at most the axles' creep
-  // now, on the new rail): the new rail's data earn the health again.
-  double now = 0.0;
-  for (std::size_t i = 0; i < vehicle_.axle_count; ++i) {
-    const Observer& o = obs_[i];
-    if (o.init && o.lp_init && o.s_lp * o.f_lp > 0.0) now = std::max(now, std::fabs(o.s_lp));
-  }
-  peak_creep_ = std::min(peak_creep_, now);
-  peak_sweep_creep_ = std::min(peak_sweep_creep_, now);
+  // The held peaks describe the data of the old rail: a creep or an adhesion reached there says
+  // nothing about the new one (a bound of 0.5 from dry rail held over wet rail would be a
+  // confidently wrong posterior). They restart from the present data (docs/estimator.md,
+  // "Change detection").
+  // They restart empty and are rebuilt from data taken after the low-pass has forgotten the
+  // old rail (3 time constants, since_change_s_).
+  peak_creep_ = 0.0;
+  peak_mu_ = 0.0;
+  peak_mu_age_s_ = 0.0;
+  axle_peak_.fill(0.0);
+  axle_peak_age_s_.fill(0.0);
+  since_change_s_ = 0.0;
+  excite_ = fit_mu_max_ > 0.0 ? peak_mu_ / fit_mu_max_ : 0.0;
+  cusum_pos_ = cusum_neg_ = 0.0;
+  samples_used_ = 0;
   ++est_.counters.changes_detected;
 }
 
@@ -473,7 +363,8 @@ void WheelRailEstimator::Identify(double dt) {
   // Forgetting: random walk of θ, covariance capped at the prior (never more ignorant than the
   // prior: scaling row and column keeps the matrix positive semi-definite).
   Forget(dt);
-  if (!v_init_ || std::fabs(v_) < config_.min_speed_mps) return;
+  since_change_s_ += dt;
+  if (!speed_.init || std::fabs(speed_.v) < config_.min_speed_mps) return;
   const double r = vehicle_.wheel_radius_m;
   UpdateLoads();
 
@@ -502,15 +393,15 @@ void WheelRailEstimator::Identify(double dt) {
     // (StepSpeed): the creep, and through it the fit, is then honestly less certain.
     const double mu_cap = fit_mu_max_ > 0.0 ? config_.speed_correction_max_use * fit_mu_max_ : 0.1;
     if (best >= 0 && best_mu < mu_cap) {
-      const double s =
-          std::copysign(InverseCreep(best_mu, std::fabs(v_), eps_axle_[best]), obs_[best].f * v_);
+      const double s = std::copysign(InverseCreep(best_mu, std::fabs(speed_.v), eps_axle_[best]),
+                                     obs_[best].f * speed_.v);
       const double vm = obs_[best].w * r / (1.0 + s);
       // Creep from the curve: 30 % relative uncertainty (parameters, A at its prior) + a floor.
       const double ss = 0.3 * std::fabs(s) + 2e-4;
       const double R = std::pow(std::fabs(vm) * ss, 2) + obs_[best].p11 * r * r;
-      const double S = pv_ + R;
-      const double nu = vm - v_;
-      if (nu * nu < 25.0 * S) SpeedUpdate(vm, R);
+      const double S = speed_.pv + R;
+      const double nu = vm - speed_.v;
+      if (nu * nu < 25.0 * S) speed_.Update(vm, R, speed_params_);
     }
   }
 
@@ -518,15 +409,18 @@ void WheelRailEstimator::Identify(double dt) {
   // Spread of the highest axle μ_used over the excitation memory (exponentially weighted mean
   // and variance): one operating point, however close to the limit, cannot locate the peak.
   double mu_hi = 0.0;
+  double active = 0.0;  // axles with data this step
   for (std::size_t i = 0; i < vehicle_.axle_count; ++i) {
-    if (obs_[i].init) mu_hi = std::max(mu_hi, std::fabs(obs_[i].f) / (2.0 * load_[i]));
+    if (!obs_[i].init) continue;
+    mu_hi = std::max(mu_hi, std::fabs(obs_[i].f) / (2.0 * load_[i]));
+    if (obs_[i].lp_init) active += 1.0;
   }
   const double alpha = 1.0 - std::exp(-dt / config_.spread_memory_s);
   const double dm = mu_hi - spread_mean_;
   spread_mean_ += alpha * dm;
   spread_var_ = (1.0 - alpha) * (spread_var_ + alpha * dm * dm);
   for (std::size_t i = 0; i < vehicle_.axle_count; ++i) {
-    const Observer& o = obs_[i];
+    const WheelsetObserver& o = obs_[i];
     if (!o.init || !o.lp_init) continue;
     // Creep along the direction of travel, signed like the force (reverse running included),
     // and μ_used at the axle's load, both low-passed (FilterData: the drive-train torsion mode).
@@ -534,31 +428,34 @@ void WheelRailEstimator::Identify(double dt) {
     const double two_q = 2.0 * load_[i];
     const double eps_c = eps_axle_[i];
     const double mu = o.f_lp / two_q;
-    excite_ = std::max(excite_, std::fabs(mu) / mu_ref);
-    peak_mu_ = std::max(peak_mu_, std::fabs(mu));
-    // The axle's own creep over the spread memory (exponentially weighted mean and variance):
-    // an axle whose creep sweeps a range (the adaptive control's search, an anti-slip cycle)
-    // traces its own curve; axles each held at one operating point do not, and their pooled
-    // data look saturating where the axles merely differ (rail, load, lateral creep).
-    // A creep that jumps at constant μ (rail changing under an axle held at constant torque) is
-    // no sweep of one curve: the axle's μ must vary with it (min_spread, as for the vehicle).
-    const double ds_axle = std::fabs(s) - creep_mean_[i];
-    creep_mean_[i] += alpha * ds_axle;
-    creep_var_[i] = (1.0 - alpha) * (creep_var_[i] + alpha * ds_axle * ds_axle);
-    const double dmu_axle = std::fabs(mu) - mu_mean_[i];
-    mu_mean_[i] += alpha * dmu_axle;
-    mu_var_[i] = (1.0 - alpha) * (mu_var_[i] + alpha * dmu_axle * dmu_axle);
-    // Creep reached in the direction of the force while the axle transmits at least half the
-    // fitted μ_max: data past the fitted optimum locate it.
-    if (s * mu > 0.0 && std::fabs(mu) >= 0.5 * mu_ref) {
-      peak_creep_ = std::max(peak_creep_, std::min(std::fabs(s), 1.0));
-      if (std::sqrt(creep_var_[i]) >= config_.min_creep_sweep * creep_mean_[i] &&
-          std::sqrt(mu_var_[i]) >= config_.min_spread * mu_ref) {
-        peak_sweep_creep_ = std::max(peak_sweep_creep_, std::min(std::fabs(s), 1.0));
+    const bool settled = since_change_s_ >= 3.0 * config_.data_filter_s;
+    if (settled) {
+      excite_ = std::max(excite_, std::fabs(mu) / mu_ref);
+      // The held bound is replaced by a datum that bounds μ_max at least as tightly as the
+      // aged one does (its value minus 2σ of each).
+      const double amu_now = std::fabs(o.f_bound) / two_q;
+      // The data's own short-term scatter about the bound's low-pass (force noise, the torsion
+      // mode): what the held peak's noise is made of.
+      const double d = (std::fabs(o.f_lp) - std::fabs(o.f_bound)) / two_q;
+      bound_noise_var_ +=
+          std::min(1.0, dt / (config_.mismatch_memory_s * active)) * (d * d - bound_noise_var_);
+      if (amu_now - 2.0 * config_.model_noise_mu >=
+          axle_peak_[i] - 2.0 * BoundAgeStd(axle_peak_age_s_[i])) {
+        axle_peak_[i] = amu_now;
+        axle_peak_age_s_[i] = 0.0;
       }
     }
-    if (s * mu <= 0.0 || std::fabs(s) < 1e-4 || std::fabs(s) > 0.3) continue;
-    const double as = std::fabs(s), amu = std::fabs(mu), av = std::fabs(v_);
+    // Creep reached in the direction of the force while the axle transmits at least half the
+    // fitted μ_max: how far the data have come along the curve (RefreshOutputs: the fit's
+    // extrapolation beyond them).
+    if (settled && s * mu > 0.0 && std::fabs(mu) >= 0.5 * mu_ref) {
+      peak_creep_ = std::max(peak_creep_, std::min(std::fabs(s), 1.0));
+    }
+    if (s * mu <= 0.0 || std::fabs(s) < 1e-4) continue;
+    // Creeps beyond 0.3 (a wheel spinning on a rail much slipperier than the torque) do not
+    // shape the fit, but they are evidence for the change detector (at 0.3).
+    const bool fit_datum = std::fabs(s) <= 0.3;
+    const double as = std::min(std::fabs(s), 0.3), amu = std::fabs(mu), av = std::fabs(speed_.v);
     const contact::PolachParameters p = WithTheta(config_.prior, th_);
     const double h = CurveMuEps(p, as, av, eps_c);
     std::array<double, n> H{};
@@ -570,34 +467,42 @@ void WheelRailEstimator::Identify(double dt) {
     }
     const double ds = 1e-3 * as + 1e-7;
     const double dmu_ds = (CurveMuEps(p, as + ds, av, eps_c) - h) / ds;
-    const double sigma_s = std::sqrt(pv_ + o.p11 * r * r) / av;
-    const double R = o.p22 / (two_q * two_q) + config_.model_noise_mu * config_.model_noise_mu +
-                     dmu_ds * dmu_ds * sigma_s * sigma_s;
+    const double sigma_s = std::sqrt(speed_.pv + o.p11 * r * r) / av;
+    const double R0 = o.p22 / (two_q * two_q) + config_.model_noise_mu * config_.model_noise_mu +
+                      dmu_ds * dmu_ds * sigma_s * sigma_s;
     std::array<double, n> PH{};
-    double S = R;
+    double HPH = 0.0;
     for (std::size_t a = 0; a < n; ++a) {
       for (std::size_t b = 0; b < n; ++b) PH[a] += pth_[a * n + b] * H[b];
-      S += H[a] * PH[a];
+      HPH += H[a] * PH[a];
     }
+    // The measurement variance includes the model mismatch estimated from the innovations
+    // themselves (config mismatch_memory_s): the plant is not a Polach curve on a rigid
+    // wheelset, and a filter that believed it was would be confidently wrong (σ) and see a
+    // change in every systematic residual (the detector).
+    const double R = R0 + mismatch_var_;
+    const double S = HPH + R;
     const double nu = amu - h;
-    if (nu * nu > 36.0 * S) {
-      // Inconsistent with the current fit. A few in a row on any axle: a transient. Many in a
-      // row: the rail has changed faster than the random walk allows. Then the covariance is
-      // inflated towards the prior so that the new data take over at once (change detection).
-      if (++gate_rejects_ >= config_.change_detect_rejects) {
-        gate_rejects_ = 0;
-        ChangeDetected();
-      }
+    const double z = nu / std::sqrt(S);
+    const double g = config_.outlier_gate_sigma;
+    const double w = std::min(1.0, dt / (config_.mismatch_memory_s * active));
+    const bool outlier = z * z > g * g;
+    // Change detection: two-sided CUSUM on z, clipped to the gate (an outlier weighs no more
+    // than a datum at the gate; a changed rail gives a run of them).
+    const double zc = std::clamp(z, -g, g);
+    if (!outlier) {
+      mismatch_var_ += w * (std::max(0.0, nu * nu - HPH - R0) - mismatch_var_);
+      residual_ms_ += w * (nu * nu - residual_ms_);
+      residual_var_ += w * (std::max(0.0, nu * nu - HPH) - residual_var_);
+    }
+    cusum_pos_ = std::max(0.0, cusum_pos_ + zc - config_.change_cusum_k);
+    cusum_neg_ = std::max(0.0, cusum_neg_ - zc - config_.change_cusum_k);
+    if (cusum_pos_ > config_.change_cusum_h || cusum_neg_ > config_.change_cusum_h) {
+      ChangeDetected();
       continue;
     }
-    gate_rejects_ = 0;
-    // Bias detector: exponentially weighted mean of the normalised innovations. A steady rail
-    // gives a zero-mean, unit-variance sequence; a change gives a run of one sign.
-    innov_mean_ += config_.change_detect_weight * (nu / std::sqrt(S) - innov_mean_);
-    if (std::fabs(innov_mean_) > config_.change_detect_threshold) {
-      innov_mean_ = 0.0;
-      ChangeDetected();
-    }
+    if (outlier || !fit_datum) continue;
+    ++samples_used_;
     for (std::size_t a = 0; a < n; ++a) th_[a] += PH[a] / S * nu;
     for (std::size_t a = 0; a < n; ++a) {
       for (std::size_t b = 0; b < n; ++b) pth_[a * n + b] -= PH[a] * PH[b] / S;
@@ -611,6 +516,38 @@ void WheelRailEstimator::Identify(double dt) {
     }
     Project(th_);
   }
+  SelectBound();
+}
+
+void WheelRailEstimator::SelectBound() {
+  // The bound is an order statistic over the axles' held peaks (each less its age's 2σ): the
+  // k-th highest with k = n/2 (the highest for one to three axles), so that one axle's
+  // transient (an observer lagging an anti-slip cut, an outlier that passed the gate) is not
+  // the vehicle's bound.
+  // Insertion into a list sorted by decreasing effective bound (at most kMaxAxles entries).
+  std::array<double, kMaxAxles> val{};
+  std::array<std::size_t, kMaxAxles> idx{};
+  std::size_t m = 0;
+  for (std::size_t i = 0; i < vehicle_.axle_count; ++i) {
+    if (axle_peak_[i] <= 0.0) continue;
+    const double e = axle_peak_[i] - 2.0 * BoundAgeStd(axle_peak_age_s_[i]);
+    std::size_t j = m++;
+    for (; j > 0 && val[j - 1] < e; --j) {
+      val[j] = val[j - 1];
+      idx[j] = idx[j - 1];
+    }
+    val[j] = e;
+    idx[j] = i;
+  }
+  if (m == 0) {
+    peak_mu_ = 0.0;
+    peak_mu_age_s_ = 0.0;
+    return;
+  }
+  const std::size_t k = std::max<std::size_t>(1, vehicle_.axle_count / 2);
+  const std::size_t pick = idx[std::min(k, m) - 1];
+  peak_mu_ = axle_peak_[pick];
+  peak_mu_age_s_ = axle_peak_age_s_[pick];
 }
 
 void WheelRailEstimator::RefreshOutputs() {
@@ -619,7 +556,7 @@ void WheelRailEstimator::RefreshOutputs() {
   est_.params = p;
   for (std::size_t k = 0; k < n; ++k)
     est_.params_std[k] = std::sqrt(std::max(pth_[k * n + k], 0.0));
-  const double v = std::max(std::fabs(v_), 0.1);
+  const double v = std::max(std::fabs(speed_.v), 0.1);
   const contact::AdhesionOptimum opt = contact::FindAdhesionOptimum(patch_, p, v);
   const double s0 = opt.creep_opt;
   const double m0 = CurveMu(p, s0, v);
@@ -649,66 +586,100 @@ void WheelRailEstimator::RefreshOutputs() {
   }
   fit_mu_max_ = opt.mu_max;
   fit_creep_opt_ = s0;
-  est_.mu_max = opt.mu_max;
-  est_.mu_max_std = std::sqrt(std::max(var, 0.0));
-  est_.creep_opt = s0;
-  est_.creep_opt_std = std::sqrt(std::max(var_s, 0.0));
+  est_.mu_max_fit = opt.mu_max;
   est_.excitation = excite_;
-
   est_.excitation_spread =
       fit_mu_max_ > 0.0 ? std::sqrt(std::max(spread_var_, 0.0)) / fit_mu_max_ : 0.0;
   est_.creep_reach = s0 > 0.0 ? peak_creep_ / s0 : 0.0;
-  // The creep has come to the peak when it reached min_creep_reach × s_opt, or where the fitted
-  // curve is flat-topped, when the fit at the creep reached by an axle sweeping its own curve is
-  // within 1 - min_reach_mu_fraction of μ_max. On the named sets 0.8 s_opt is 99.2-99.7 % of
-  // μ_max; a fit with a plateau (B at its lower bound; the twin demo's second dry phase: s_opt
-  // 0.050 against a true 0.033 while μ_max is within 0.03) puts its s_opt beyond data that are
-  // at the peak: there μ_max, not s_opt, is what the data fix. Only a swept axle counts for
-  // this rule: axles held each at one operating point (constant torque) with different rail
-  // under them are matched by a plateau through their points (start-curves-rain).
-  est_.reach_mu_fraction = (m0 > 0.0 && peak_sweep_creep_ > 0.0)
-                               ? CurveMu(p, std::min(peak_sweep_creep_, s0), v) / m0
-                               : 0.0;
-  const bool reached = est_.creep_reach >= config_.min_creep_reach ||
-                       est_.reach_mu_fraction >= config_.min_reach_mu_fraction;
-  const bool excited =
-      excite_ >= config_.min_excitation && est_.excitation_spread >= config_.min_spread && reached;
-  if (est_.counters.axle_samples == 0 || !v_init_) {
+  est_.samples_used = samples_used_;
+  est_.residual_rms = std::sqrt(std::max(residual_ms_, 0.0));
+
+  // The published μ_max is the posterior given the fit and the data's lower bound, on a prior
+  // wide enough for every rail (docs/estimator.md, "Published μ_max"). The fit enters with its
+  // linearised σ, the model mismatch of one datum, and its extrapolation: the part of the fitted
+  // μ_max above the fitted curve at the highest creep the data have reached. Data on the rising
+  // branch only are matched by curves whose peak lies anywhere above them, so what the fit adds
+  // there is taken as uncertain by as much as it adds; data that have come to the peak leave
+  // nothing to extrapolate. No threshold switches between the fit and a bound: both always
+  // enter, each with its weight, so the estimate moves continuously with the evidence.
+  const double reached = std::min(peak_creep_, s0);
+  const double extrap = std::max(0.0, m0 - CurveMu(p, reached, v));
+  est_.extrapolation = extrap;
+  // The held peak is the largest of many noisy data: it exceeds the adhesion in use by about
+  // two of their σ (the expected largest of 20 to 50 independent normal deviates is 1.9 to
+  // 2.2 σ), so the bound is the peak less 2σ, with that σ and the bound's age as its own.
+  const double noise_var = config_.model_noise_mu * config_.model_noise_mu + bound_noise_var_;
+  const double bound = std::max(0.0, peak_mu_ - 2.0 * std::sqrt(noise_var));
+  const double bound_var = noise_var + std::pow(BoundAgeStd(), 2);
+  // A fit whose μ_max lies below adhesion the data have shown contradicts them: either the fit
+  // is wrong (the plant's curve is not a Polach curve; the fit follows the latest data) or the
+  // bound is (the rail has changed and the fit has followed). Until the data decide, both are
+  // uncertain by the amount of the contradiction. Beyond the gate (outlier_gate_sigma of the
+  // two together) the fit has moved too far from data it had agreed with for one rail: a
+  // change (the fit can follow a change within a few data, before the innovations show it).
+  const double own_var = std::max(var, 0.0) + mismatch_var_;
+  const double conflict = std::max(0.0, bound - m0);
+  if (bound > 0.0 && since_change_s_ >= 3.0 * config_.data_filter_s &&
+      conflict * conflict > std::pow(config_.outlier_gate_sigma, 2) * (own_var + bound_var)) {
+    ChangeDetected();
+  }
+  const double c2 = peak_mu_ > 0.0 ? conflict * conflict : 0.0;
+  const double fit_var = own_var + extrap * extrap + c2;
+  const double bound_std = std::sqrt(bound_var + c2);
+  const bool has_data = est_.counters.axle_samples > 0 && speed_.init;
+  est_.mu_bound = peak_mu_ > 0.0 ? bound : 0.0;
+  // Two hypotheses: the fit has located the peak (H1: the posterior given the fit and the
+  // bound), or it has not (H0: the bound and the prior alone). A fit can bend at data far below
+  // the true peak (a curve through points low on the rising branch, lateral creep in a curve,
+  // a constant operating point): then only the bound is evidence. H1's weight is the
+  // probability that the data have used at least fit_use_knee of the fitted μ_max, from the
+  // bound and its uncertainty: continuous in the data, no switch.
+  const MuMaxPosterior post1(has_data ? fit_mu_max_ : kNoValue, std::sqrt(fit_var), est_.mu_bound,
+                             bound_std, config_.mu_max_lower, config_.mu_max_upper);
+  const MuMaxPosterior post0(kNoValue, 1.0, est_.mu_bound, bound_std, config_.mu_max_lower,
+                             config_.mu_max_upper);
+  double w1 = 0.0;
+  if (has_data && m0 > 0.0) {
+    const double su = std::sqrt(bound_std * bound_std + fit_var) / m0;
+    w1 = NormalCdf((est_.mu_bound / m0 - config_.fit_use_knee) / su);
+  }
+  est_.fit_weight = w1;
+  est_.mu_max = w1 * post1.mean() + (1.0 - w1) * post0.mean();
+  const double m2 = w1 * (std::pow(post1.std(), 2) + std::pow(post1.mean(), 2)) +
+                    (1.0 - w1) * (std::pow(post0.std(), 2) + std::pow(post0.mean(), 2));
+  est_.mu_max_std = std::sqrt(std::max(m2 - est_.mu_max * est_.mu_max, 0.0));
+  auto mass = [&](double lo, double hi) {
+    return w1 * post1.Mass(lo, hi) + (1.0 - w1) * post0.Mass(lo, hi);
+  };
+  // The optimal creepage: the fit's, uncertain also by the creep the data have not reached.
+  est_.creep_opt = s0;
+  est_.creep_opt_std = std::sqrt(std::max(var_s, 0.0) + std::pow(s0 - reached, 2));
+  // Health follows the uncertainty alone (and the data's presence): no gate on the data.
+  if (!has_data) {
     est_.health = Health::kNoData;
-  } else if (!excited || est_.mu_max_std > config_.max_confident_std) {
+  } else if (est_.mu_max_std > config_.max_confident_std) {
     est_.health = Health::kInsufficientExcitation;
   } else {
     est_.health = Health::kOk;
   }
-  if (!excited) {
-    // Data that never came near the peak bound μ_max only from below (by the adhesion used);
-    // the model fit there is extrapolation. Report the interval [peak μ_used, mu_max_upper]
-    // as mean ± 2σ instead of the fit.
-    const double lo = std::min(peak_mu_, config_.mu_max_upper);
-    est_.mu_max = 0.5 * (lo + config_.mu_max_upper);
-    est_.mu_max_std = std::max(est_.mu_max_std, 0.25 * (config_.mu_max_upper - lo));
-    est_.creep_opt_std = std::max(est_.creep_opt_std, 0.5 * s0);
-  }
-  // Excited but the fit is still loose (σ above the threshold): the fit is reported with its
-  // own wide σ, and a class only while σ is within twice the threshold.
-  // Class: the band holding μ_max; confidence = Gaussian probability mass of that band.
+  // Class: the band holding the posterior mean, with its posterior probability as the
+  // confidence, while the health is ok; "unknown" otherwise (or while that band is less likely
+  // than not).
   est_.condition = "unknown";
   est_.confidence = 0.0;
-  if (excited && est_.health != Health::kNoData &&
-      est_.mu_max_std <= 2.0 * config_.max_confident_std) {
-    double upper = HUGE_VAL;
-    const double sd = std::max(est_.mu_max_std, 1e-6);
-    for (const ConditionBand& b : config_.bands) {
-      const bool last = &b == &config_.bands.back();
-      if (est_.mu_max >= b.mu_max_min || last) {
-        const double lo = last ? -HUGE_VAL : b.mu_max_min;
+  double upper = HUGE_VAL;
+  for (const ConditionBand& b : config_.bands) {
+    const bool last = &b == &config_.bands.back();
+    if (est_.mu_max >= b.mu_max_min || last) {
+      const double lo = last ? -HUGE_VAL : b.mu_max_min;
+      const double m = mass(lo, upper);
+      if (est_.health == Health::kOk && m >= 0.5) {
         est_.condition = b.name;
-        est_.confidence =
-            NormalCdf((upper - est_.mu_max) / sd) - NormalCdf((lo - est_.mu_max) / sd);
-        break;
+        est_.confidence = m;
       }
-      upper = b.mu_max_min;
+      break;
     }
+    upper = b.mu_max_min;
   }
 }
 
@@ -724,7 +695,7 @@ const Estimate& WheelRailEstimator::Update(const Sample& sample) {
   if (dt > config_.max_gap_s) {
     // Too long to bridge by prediction: restart the dynamic filters, keep the rail estimate.
     for (auto& o : obs_) o.init = false;
-    v_init_ = false;
+    speed_.init = false;
     ++c.restarts;
     dt = 0.0;
   }
@@ -732,7 +703,7 @@ const Estimate& WheelRailEstimator::Update(const Sample& sample) {
   est_.time_s = t;
   const std::size_t n = vehicle_.axle_count;
   for (std::size_t i = 0; i < n; ++i)
-    StepObserver(i, dt, sample.speed_radps[i], sample.torque_Nm[i]);
+    obs_[i].Step(dt, sample.speed_radps[i], sample.torque_Nm[i], obs_params_, est_.counters);
   StepSpeed(dt, sample.reference_speed_mps);
   FilterData(dt);
 
@@ -750,10 +721,10 @@ const Estimate& WheelRailEstimator::Update(const Sample& sample) {
 
   const double r = vehicle_.wheel_radius_m;
   const double two_q = 2.0 * q_;
-  const double vden = std::max(std::fabs(v_), 0.1);
+  const double vden = std::max(std::fabs(speed_.v), 0.1);
   double sum_f = 0.0, mu_hi = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    const Observer& o = obs_[i];
+    const WheelsetObserver& o = obs_[i];
     AxleEstimate& a = est_.axles[i];
     a.valid = o.init;
     a.force_N = o.f;
@@ -761,24 +732,22 @@ const Estimate& WheelRailEstimator::Update(const Sample& sample) {
     a.omega_radps = o.w;
     a.load_N = 2.0 * load_[i];
     a.mu_used = o.f / a.load_N;
-    a.creep = (o.w * r - v_) / vden;
+    a.creep = (o.w * r - speed_.v) / vden;
     sum_f += o.f;
     mu_hi = std::max(mu_hi, std::fabs(a.mu_used));
   }
   est_.mu_used = sum_f / (two_q * static_cast<double>(n));
   est_.mu_used_max = mu_hi;
-  est_.vehicle_speed_mps = v_;
-  est_.vehicle_speed_std_mps = std::sqrt(std::max(pv_, 0.0));
-  est_.train_mass_kg = iw_ > 0.0 ? 1.0 / iw_ : kNoValue;
+  est_.vehicle_speed_mps = speed_.v;
+  est_.vehicle_speed_std_mps = std::sqrt(std::max(speed_.pv, 0.0));
+  est_.train_mass_kg = speed_.iw > 0.0 ? 1.0 / speed_.iw : kNoValue;
   est_.speed_from_reference = since_ref_s_ < 1.0;
   return est_;
 }
 
 std::string ResumeState::Validate() const {
-  std::ostringstream os;
-  auto bad = [&](const std::string& field, double v, const char* rule) {
-    os << "ResumeState." << field << " = " << v << " " << rule;
-    return os.str();
+  auto bad = [](const std::string& field, double v, const char* rule) {
+    return twin::FieldMessage("ResumeState.", field, v, rule);
   };
   if (!std::isfinite(time_s)) return bad("time_s", time_s, "(must be finite)");
   if (!(params.mu0 >= kMu0Min && params.mu0 <= kMu0Max)) {
@@ -853,9 +822,7 @@ ResumeResult WheelRailEstimator::Resume(const ResumeState& state, double elapsed
   constexpr std::size_t n = kParams;
   ResumeResult r;
   if (!(std::isfinite(elapsed_s) && elapsed_s >= 0.0)) {
-    std::ostringstream os;
-    os << "elapsed_s = " << elapsed_s << " (must be finite and >= 0)";
-    r.reason = os.str();
+    r.reason = twin::FieldMessage("", "elapsed_s", elapsed_s, "(must be finite and >= 0)");
     return r;
   }
   r.reason = state.Validate();
@@ -873,25 +840,25 @@ ResumeResult WheelRailEstimator::Resume(const ResumeState& state, double elapsed
   // The optimum of the resumed fit at the speed it was taken at (else at the current speed),
   // to turn the memories, kept relative to it, back into the held peaks.
   double v = std::isfinite(state.vehicle_speed_mps) ? std::fabs(state.vehicle_speed_mps) : 20.0;
-  if (v_init_) v = std::fabs(v_);
+  if (speed_.init) v = std::fabs(speed_.v);
   const contact::PolachParameters p = WithTheta(config_.prior, th_);
   const contact::AdhesionOptimum opt = contact::FindAdhesionOptimum(patch_, p, std::max(v, 0.1));
   fit_mu_max_ = opt.mu_max;
   fit_creep_opt_ = opt.creep_opt;
   excite_ = state.excitation;
   peak_mu_ = state.excitation * fit_mu_max_;
+  axle_peak_.fill(peak_mu_);
+  // The bound is as old as the state: it ages like the fit (BoundAgeStd).
+  peak_mu_age_s_ = elapsed_s;
+  axle_peak_age_s_.fill(elapsed_s);
   // The creep reach is relative to the optimal creepage the estimate reported, where given
   // (it depends on the speed, which a latched estimate does not carry).
   const double s_ref =
       std::isfinite(state.creep_opt) && state.creep_opt > 0.0 ? state.creep_opt : fit_creep_opt_;
   peak_creep_ = state.creep_reach * s_ref;
-  // The swept-creep memory is not part of the state: after a resume only the creep rule counts
-  // until an axle sweeps its curve again.
-  peak_sweep_creep_ = 0.0;
   spread_mean_ = peak_mu_;
   spread_var_ = std::pow(state.excitation_spread * fit_mu_max_, 2);
-  gate_rejects_ = 0;
-  innov_mean_ = 0.0;
+  cusum_pos_ = cusum_neg_ = 0.0;
   // Re-inflation for the time elapsed: the random walk of θ, exactly as every identification
   // step applies it (the rail may have changed at that rate meanwhile). The health memories are
   // kept: they describe the data behind the fit, and no data came in meanwhile (the running
@@ -913,7 +880,7 @@ ResumeState WheelRailEstimator::Snapshot() const {
   s.mu_max = est_.mu_max;
   s.mu_max_std = est_.mu_max_std;
   s.creep_opt = est_.creep_opt;
-  s.vehicle_speed_mps = v_init_ ? v_ : kNoValue;
+  s.vehicle_speed_mps = speed_.init ? speed_.v : kNoValue;
   s.excitation = excite_;
   s.excitation_spread =
       fit_mu_max_ > 0.0 ? std::sqrt(std::max(spread_var_, 0.0)) / fit_mu_max_ : 0.0;

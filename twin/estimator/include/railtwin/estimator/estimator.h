@@ -1,7 +1,7 @@
 // Online wheel-rail adhesion estimator: axle speeds and drive torques in, available adhesion
 // (Polach's model) with its uncertainty out. Pure library: time is passed in, no I/O.
 //
-// Three stages per vehicle (docs/estimator.md):
+// Four stages per vehicle (docs/estimator.md):
 //  1. Per wheelset, a 2-state Kalman filter on x = [ω, F] with
 //       J dω/dt = T − r F,   dF/dt = white noise (random walk),
 //     measuring ω only. F (the adhesion force) comes out of the filter, no speed is
@@ -13,11 +13,15 @@
 //     measured, otherwise by the least-loaded axle's ω̂ r / (1 + s(μ_i)) with s from the current
 //     adhesion curve, while that axle is low on the curve (speed_correction_max_use).
 //  3. Rail condition: an extended Kalman filter on θ = [μ0, k_A, k_S, B] (A held at its prior) with
-//     random-walk process noise (forgetting), fed by every axle's (creepage, μ_used) pair at a
-//     decimated rate. μ_max and the optimal creepage at the current speed follow from
-//     railtwin::contact::FindAdhesionOptimum; their variances by linearised propagation
-//     (envelope theorem: ∂μ_max/∂θ = ∂μ_x(s_opt)/∂θ). The fit counts ("ok") only once the data
-//     have come to the peak: μ_used high and varying, and the creep at the fitted optimum.
+//     random-walk process noise (the stated rate at which held knowledge loses certainty), fed
+//     by every axle's (creepage, μ_used) pair at a decimated rate, its measurement variance
+//     including the model mismatch estimated from the innovations. Changes of rail: a CUSUM on
+//     the normalised innovations and a fit-against-bound contradiction test.
+//  4. Published μ_max: the posterior (MuMaxPosterior) on a wide uniform prior given the data's
+//     lower bound (held peak of the axles' μ_used, ageing at the fit's rate) and the fit's
+//     μ_max (railtwin::contact::FindAdhesionOptimum; σ by the envelope theorem plus the fit's
+//     extrapolation beyond the data and its contradiction with the bound), the fit weighted by
+//     the probability that the data have come near its peak. Health follows the posterior's σ.
 #pragma once
 
 #include <array>
@@ -28,7 +32,10 @@
 #include <vector>
 
 #include "railtwin/contact/polach.h"
+#include "railtwin/estimator/mu_max_posterior.h"
+#include "railtwin/estimator/speed_filter.h"
 #include "railtwin/estimator/vehicle.h"
+#include "railtwin/estimator/wheelset_observer.h"
 
 namespace railtwin::estimator {
 
@@ -88,42 +95,39 @@ struct EstimatorConfig {
   double identification_period_s = 0.01;  ///< parameter-update period [s], > 0
   double output_period_s = 0.05;          ///< μ_max / class refresh period [s], > 0
   double min_speed_mps = 1.0;             ///< no identification below [m/s]
-  /// Consecutive axle data outside the 6σ gate of the fit that signal a change of rail
-  /// condition (covariance inflated towards the prior).
-  std::size_t change_detect_rejects = 8;
-  /// Change detection on the bias of the normalised innovations ν/√S: weight of the
-  /// exponentially weighted mean per axle datum (0.01 ≈ 0.25 s memory at 4 axles × 100 Hz)
-  /// and the |mean| that signals a change [-] (white innovations: std ≈ √(w/2) = 0.07).
-  double change_detect_weight = 0.01;
-  double change_detect_threshold = 0.3;
-  // --- Health and classes
-  /// μ_max std above which the excitation is "insufficient" [-].
+  // --- Change detection (evidence-based): a two-sided CUSUM on the normalised innovations
+  // z = ν/√S of the axle data (S including the estimated model mismatch, below), each clipped
+  // to the gate. g⁺ = max(0, g⁺ + z − k), g⁻ = max(0, g⁻ − z − k); a change when one passes h.
+  // For independent unit-variance z the mean run length to a false alarm is about
+  // exp(2k(h + 1.166))/(2k²) data (Siegmund): 1.2e10 data (about 1 year at 4 axles × 100 Hz)
+  // at the defaults. The data are not independent (the low-pass, the controller's cycle); the
+  // measured false-alarm rate is in docs/estimator.md ("Robustness matrix").
+  double change_cusum_k = 1.0;   ///< drift k [σ], > 0
+  double change_cusum_h = 10.0;  ///< threshold h [σ], > 0
+  /// Memory of the model-mismatch estimate [s], > 0: the variance of the innovations beyond
+  /// what the filter explains (the true curve is not a Polach curve, the drive not rigid) is
+  /// tracked as an exponentially weighted mean of max(0, ν² − S₀) and added to every datum's
+  /// measurement variance, so that σ and the change detector describe the plant as it is.
+  double mismatch_memory_s = 5.0;
+  // --- Published μ_max: a posterior (docs/estimator.md, "Published μ_max")
+  /// μ_max std above which the health is "insufficient excitation" [-], > 0.
   double max_confident_std = 0.03;
-  /// The highest axle μ_used must have reached this fraction of μ_max (peak held with the time
-  /// constant below) for the estimate to count as excited [-], in [0, 1].
-  double min_excitation = 0.6;
-  double excitation_memory_s = 10.0;  ///< [s], > 0
-  /// ... and the highest axle μ_used must have varied: its standard deviation (exponentially
-  /// weighted, memory spread_memory_s) must be at least this fraction of μ_max [-]. A constant
-  /// operating point cannot tell where the peak is, whatever the fit says.
-  double min_spread = 0.03;
-  double spread_memory_s = 2.0;  ///< [s], > 0
-  /// ... and some axle's creepage (peak held over excitation_memory_s) must have reached this
-  /// fraction of the fitted optimal creepage [-], >= 0. Data on the rising branch only (however
-  /// close to the limit in μ) are matched by curves whose peak is anywhere above them; the peak
-  /// is located only once the creep has come to it.
-  double min_creep_reach = 0.8;
-  /// ... or the fitted curve at the held creep (up to s_opt) of an axle sweeping its curve
-  /// (min_creep_sweep) must have reached this fraction of μ_max [-], in [0, 1] (1: off). Either
-  /// rule counts. On a flat-topped fit s_opt is loose while μ_max is not: 0.99 is what 0.7 s_opt
-  /// gives on the named sets (0.8 s_opt: 0.992-0.997).
-  double min_reach_mu_fraction = 0.99;
-  /// An axle counts for min_reach_mu_fraction only while its own creep sweeps a range: the
-  /// standard deviation of its creep over spread_memory_s at least this fraction of the mean
-  /// and that of its μ_used at least min_spread of μ_max [-], >= 0.
-  double min_creep_sweep = 0.25;
-  /// Highest plausible μ_max [-]: without excitation μ_max is reported as the interval
-  /// [highest μ_used, mu_max_upper] (mean ± 2σ).
+  /// Memory of the held peaks of the data (highest axle μ_used, highest creep at >= half the
+  /// fitted μ_max) [s], > 0: they bound μ_max from below and say how far the fit extrapolates.
+  double excitation_memory_s = 10.0;
+  double spread_memory_s = 2.0;  ///< memory of Estimate::excitation_spread [s], > 0
+  /// The prior of μ_max is uniform on [mu_max_lower, mu_max_upper] [-]: wide enough for every
+  /// rail from a leaf film (0.05) to dry rail (0.5). 0 <= lower < upper <= 2.
+  double mu_max_lower = 0.02;
+  /// Time constant of the low-pass on each axle's force whose held peak bounds μ_max from below
+  /// [s], > 0. A peak of single data would be a peak of their noise (and of the torsion mode of
+  /// an elastic drive): held over many data, that is several σ above the adhesion in use.
+  double bound_filter_s = 0.1;
+  /// The fit counts as having located the peak with the probability that the data have used at
+  /// least this fraction of the fitted μ_max [-], in (0, 1]; otherwise only the bound and the
+  /// prior are evidence. Polach curves are within 1 % of their peak from 0.7 s_opt on (the
+  /// named sets), where they use 0.8 of it or more at 0.4 s_opt.
+  double fit_use_knee = 0.7;
   double mu_max_upper = 0.6;
   /// Classes by μ_max, any order. Defaults (docs/estimator.md): dry >= 0.32, wet >= 0.15,
   /// low >= 0.08, very_low below.
@@ -160,17 +164,6 @@ struct AxleEstimate {
   bool valid = false;        ///< observer initialised
 };
 
-struct Counters {
-  std::uint64_t samples = 0;           ///< Update calls
-  std::uint64_t axle_samples = 0;      ///< axle speed values accepted
-  std::uint64_t rejected_time = 0;     ///< time NaN or not increasing: whole sample dropped
-  std::uint64_t rejected_value = 0;    ///< inf or implausible speed/torque/reference
-  std::uint64_t rejected_outlier = 0;  ///< speed or reference outside the innovation gate
-  std::uint64_t missing = 0;           ///< NaN speed or torque cells
-  std::uint64_t restarts = 0;          ///< observer restarts (gaps, persistent rejection)
-  std::uint64_t changes_detected = 0;  ///< rail-condition changes detected by the fit
-};
-
 struct Estimate {
   double time_s = kNoValue;
   std::size_t axle_count = 0;
@@ -190,7 +183,12 @@ struct Estimate {
   double excitation = 0.0;                   ///< held peak of max μ_used / μ_max [-]
   double excitation_spread = 0.0;            ///< std of max μ_used over the memory / μ_max [-]
   double creep_reach = 0.0;                  ///< held peak of the axle creepage / fitted s_opt [-]
-  double reach_mu_fraction = 0.0;     ///< fitted μ at that held creep (<= s_opt) / μ_max [-]
+  double mu_max_fit = kNoValue;              ///< the fit's own μ_max (before the posterior) [-]
+  double extrapolation = 0.0;         ///< fit's μ_max − fit at the highest creep reached [-]
+  double mu_bound = 0.0;              ///< lower bound from the data (held peak μ_used) [-]
+  double fit_weight = 0.0;            ///< probability that the fit has located the peak [-]
+  std::uint64_t samples_used = 0;     ///< axle data in the fit since the last change [-]
+  double residual_rms = 0.0;          ///< rms innovation of the axle data (EW, mismatch memory) [-]
   std::string condition = "unknown";  ///< a band name or "unknown"
   double confidence = 0.0;            ///< probability of `condition` [0, 1]
   Health health = Health::kNoData;
@@ -272,21 +270,7 @@ class WheelRailEstimator {
   double CurveMu(const contact::PolachParameters& p, double creep, double speed_mps) const;
 
  private:
-  struct Observer {
-    double w = 0.0, f = 0.0;
-    double p11 = 0.0, p12 = 0.0, p22 = 0.0;
-    double last_torque = 0.0;
-    bool has_torque = false;
-    double s_lp = 0.0, f_lp = 0.0;  // low-passed creep and force (identification data)
-    bool lp_init = false;
-    bool init = false;
-    std::size_t rejects = 0;
-  };
-  void StartObserver(Observer& o, double w);
-  void StepObserver(std::size_t i, double dt, double w_meas, double torque);
   void StepSpeed(double dt, double ref);
-  void StartSpeed(double v, double var);
-  void SpeedUpdate(double z, double R);
   void Identify(double dt);
   /// Random walk of θ over dt (InflateCovariance) and decay of the held peaks.
   void Forget(double dt);
@@ -295,6 +279,11 @@ class WheelRailEstimator {
   void ChangeDetected();
   /// P += diag(walk²)·dt, each variance capped at the prior's.
   void InflateCovariance(double dt);
+  /// Growth of the held bound's uncertainty with its age [-].
+  double BoundAgeStd() const;
+  double BoundAgeStd(double age_s) const;
+  /// The vehicle's bound from the axles' held peaks (peak_mu_, peak_mu_age_s_).
+  void SelectBound();
   void RefreshOutputs();
   double CurveMuEps(const contact::PolachParameters& p, double creep, double speed_mps,
                     double eps_per_creep) const;
@@ -308,25 +297,30 @@ class WheelRailEstimator {
   contact::PreparedPatch patch_;
   double eps_per_creep_ = 0.0;  // ε/s at μ = 1
   double q_ = 0.0;              // wheel load [N]
-  std::array<Observer, kMaxAxles> obs_{};
+  std::array<WheelsetObserver, kMaxAxles> obs_{};
+  WheelsetObserverParams obs_params_;
   std::array<double, kMaxAxles> load_{};      // wheel loads with the pitch transfer [N]
   std::array<double, kMaxAxles> eps_axle_{};  // creep-to-ε factor at those loads
   double last_time_ = kNoValue;
-  double v_ = 0.0, pv_ = 0.0;                // speed and its variance
-  double iw_ = 0.0, pvw_ = 0.0, pww_ = 0.0;  // 1/m, covariances
-  bool v_init_ = false;
+  VehicleSpeedFilter speed_;
+  VehicleSpeedParams speed_params_;
   double since_ref_s_ = 1e9;
   std::array<double, kParams> th_{};
   std::array<double, kParams * kParams> pth_{};
   double excite_ = 0.0;
-  double peak_mu_ = 0.0;
-  double peak_creep_ = 0.0;
-  double peak_sweep_creep_ = 0.0;  // held peak creep of axles sweeping their curve
-  std::array<double, kMaxAxles> creep_mean_{}, creep_var_{};  // per-axle creep, EW
-  std::array<double, kMaxAxles> mu_mean_{}, mu_var_{};        // per-axle μ_used, EW
+  double peak_mu_ = 0.0;     // held peak of the axles' μ_used (lower bound of μ_max)
+  double peak_creep_ = 0.0;  // held peak creep of axles at >= half the fitted μ_max
   double spread_mean_ = 0.0, spread_var_ = 0.0;
-  std::size_t gate_rejects_ = 0;
-  double innov_mean_ = 0.0;
+  double cusum_pos_ = 0.0, cusum_neg_ = 0.0;  // change detector
+  double mismatch_var_ = 0.0;                 // model-mismatch variance of a datum [-²]
+  double residual_ms_ = 0.0;                  // mean square innovation [-²]
+  double residual_var_ = 0.0;                 // innovation variance beyond HPH' [-²]
+  double bound_noise_var_ = 0.0;              // short-term scatter of the axles' μ_used [-²]
+  std::uint64_t samples_used_ = 0;
+  double since_change_s_ = 1e9;                      // time since the last detected change [s]
+  double peak_mu_age_s_ = 0.0;                       // age of the held bound peak_mu_ [s]
+  std::array<double, kMaxAxles> axle_peak_{};        // per-axle held peak of μ_used [-]
+  std::array<double, kMaxAxles> axle_peak_age_s_{};  // and its age [s]
   double fit_mu_max_ = 0.0;  // μ_max and s_opt of the current fit (before health rules)
   double fit_creep_opt_ = 0.0;
   double ident_acc_s_ = 0.0;
