@@ -75,15 +75,19 @@ std::optional<double> SampleTime(const T& m) {
   }
 }
 
-/// The instance of a keyed sample ("vehicle/axle/service" as the type has them): the key under
-/// which a latched topic's newest sample is kept.
+/// The instance of a keyed sample ("vehicle/axle/service" as the type has them, "line/chunk" for
+/// the rail-condition map): the key under which a latched topic's newest sample is kept.
 template <class T>
 std::string InstanceKey(const T& m) {
-  std::string key = std::to_string(m.vehicle_id());
-  if constexpr (requires { m.axle_index(); }) key += "/" + std::to_string(m.axle_index());
-  if constexpr (requires { m.service(); }) key += "/" + m.service();
-  if constexpr (requires { m.participant(); }) key += "/" + m.participant();
-  return key;
+  if constexpr (requires { m.chunk_index(); }) {
+    return std::to_string(m.line_id()) + "/" + std::to_string(m.chunk_index());
+  } else {
+    std::string key = std::to_string(m.vehicle_id());
+    if constexpr (requires { m.axle_index(); }) key += "/" + std::to_string(m.axle_index());
+    if constexpr (requires { m.service(); }) key += "/" + m.service();
+    if constexpr (requires { m.participant(); }) key += "/" + m.participant();
+    return key;
+  }
 }
 
 /// Receive timestamps by TimestampSource. Sample times are s -> ns as MCAP's (negative and
