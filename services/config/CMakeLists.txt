@@ -1,11 +1,19 @@
+# railtwin::yaml: the YAML loader every part uses (duplicate keys, file size and type checked).
+add_library(railtwin_yaml src/yaml_load.cpp)
+add_library(railtwin::yaml ALIAS railtwin_yaml)
+target_include_directories(railtwin_yaml PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(railtwin_yaml PUBLIC cxx_std_20)
+target_link_libraries(railtwin_yaml PUBLIC yaml-cpp)
+railtwin_warnings(railtwin_yaml)
+
 # railtwin::config: YAML descriptions of vehicles, tracks, rail conditions and scenarios.
 add_library(railtwin_config src/config.cpp)
 add_library(railtwin::config ALIAS railtwin_config)
 target_include_directories(railtwin_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(railtwin_config PUBLIC cxx_std_20)
-target_link_libraries(railtwin_config PUBLIC railtwin::vehicle railtwin::controller PRIVATE yaml-cpp)
+target_link_libraries(railtwin_config PUBLIC railtwin::vehicle railtwin::controller PRIVATE railtwin::yaml yaml-cpp)
 railtwin_warnings(railtwin_config)
 
 railtwin_test(railtwin_config_test
   SOURCES test/config_test.cpp
-  LIBS railtwin::config)
+  LIBS railtwin::config railtwin::yaml)

@@ -1,5 +1,6 @@
 #include "railtwin/config/config.h"
 
+#include "railtwin/config/yaml_load.h"
 #include "railtwin/vehicle/quasi_static.h"
 
 #include <yaml-cpp/yaml.h>
@@ -26,7 +27,10 @@ namespace rv = railtwin::vehicle;
 class Map {
  public:
   Map(const YAML::Node& node, std::string path) : node_(node), path_(std::move(path)) {
-    if (node_ && !node_.IsMap()) Fail(path_, "must be a mapping");
+    if (node_ && !node_.IsMap()) {
+      Fail(path_.empty() ? std::string("(top level)") : path_,
+           node_.IsNull() ? "is empty (expected a mapping of keys)" : "must be a mapping");
+    }
   }
   ~Map() = default;
   bool Has(const std::string& key) {
@@ -141,20 +145,10 @@ rv::VehicleParams ReadVehicle(const YAML::Node& node, const std::string& path) {
   return p;
 }
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument("cannot open '" + path + "'");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string ReadFile(const std::string& path) { return ReadYamlFileText(path); }
 
 YAML::Node ParseYaml(const std::string& text, const std::string& what) {
-  try {
-    return YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw std::invalid_argument(what + ": YAML error: " + e.what());
-  }
+  return LoadYaml(text, what);
 }
 
 contact::PolachParameters ReadPolach(Map& m) {
@@ -431,8 +425,14 @@ void Scenario::Validate() const {
   solver.Validate();
   sensors.Validate();
   if (!(initial_speed_mps >= 0.0)) bad("initial.speed_mps", initial_speed_mps, "must be >= 0");
-  if (!(duration_s > 0.0)) bad("duration_s", duration_s, "must be > 0");
-  if (!(sample_period_s > 0.0)) bad("sample_period_s", sample_period_s, "must be > 0");
+  // Limits (docs/vehicle.md, "Scenario limits"): a period of 1e-12 s wrote 7.5 GB in a minute.
+  if (!(duration_s > 0.0 && duration_s <= kMaxDuration_s))
+    bad("duration_s", duration_s, "s outside (0, 86400] s");
+  if (!(sample_period_s >= kMinSamplePeriod_s && sample_period_s <= kMaxSamplePeriod_s))
+    bad("sample_period_s", sample_period_s, "s outside [1e-05, 10] s");
+  if (duration_s / sample_period_s > kMaxRunRows)
+    bad("duration_s / sample_period_s", duration_s / sample_period_s,
+        "rows outside [1, 1e+08] (a longer period or a shorter run)");
   if (!(truth_period_s >= sample_period_s))
     bad("truth_period_s", truth_period_s, "must be >= sample_period_s");
   if (controller) {
@@ -446,11 +446,23 @@ void Scenario::Validate() const {
   for (std::size_t i = 0; i < torque.size(); ++i) {
     const auto& p = torque[i];
     const std::string f = "torque[" + std::to_string(i) + "]";
-    for (int a : p.axles)
-      if (a < 1 || a > vehicle::kAxles) bad(f + ".axles", a, "must be in 1..4");
+    for (std::size_t k = 0; k < p.axles.size(); ++k) {
+      const int a = p.axles[k];
+      const std::string fk = f + ".axles[" + std::to_string(k) + "]";
+      if (a < 1 || a > vehicle::kAxles) bad(fk, a, "must be in 1..4");
+      // [1, 1, 1, 1] put four torques on axle 1.
+      if (std::find(p.axles.begin(), p.axles.begin() + static_cast<long>(k), a) !=
+          p.axles.begin() + static_cast<long>(k))
+        bad(fk, a, "repeats an axle (each axle once per profile)");
+    }
     for (std::size_t j = 0; j < p.points.size(); ++j) {
-      if (!std::isfinite(p.points[j].first) || !std::isfinite(p.points[j].second))
-        bad(f + ".points_s_Nm[" + std::to_string(j) + "]", p.points[j].first, "is not finite");
+      const std::string fj = f + ".points_s_Nm[" + std::to_string(j) + "]";
+      if (!std::isfinite(p.points[j].first))
+        bad(fj + " time_s", p.points[j].first, "is not finite");
+      if (!std::isfinite(p.points[j].second))
+        bad(fj + " torque_Nm", p.points[j].second, "is not finite");
+      if (std::fabs(p.points[j].second) > kMaxAxleTorque_Nm)
+        bad(fj + " torque_Nm", p.points[j].second, "N m outside [-1e+06, 1e+06] N m");
       if (j > 0 && !(p.points[j].first > p.points[j - 1].first))
         bad(f + ".points_s_Nm[" + std::to_string(j) + "] time", p.points[j].first, "must increase");
     }
@@ -462,7 +474,13 @@ vehicle::VehicleParams ParseVehicle(const std::string& yaml_text) {
 }
 
 vehicle::VehicleParams LoadVehicleFile(const std::string& path) {
-  return ReadVehicle(ParseYaml(ReadFile(path), path), "");
+  const YAML::Node root = ParseYaml(ReadFile(path), path);
+  try {
+    return ReadVehicle(root, "");
+  } catch (const std::invalid_argument& e) {
+    // "vehicle: /tmp" said ": must be a mapping": name the file the error is in.
+    throw std::invalid_argument("vehicle file '" + path + "': " + e.what());
+  }
 }
 
 vehicle::VehicleParams ResolveVehicle(const std::string& name_or_path,

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "railtwin/config/config.h"
+#include "railtwin/config/yaml_load.h"
 
 namespace rcfg = railtwin::config;
 namespace rv = railtwin::vehicle;
@@ -193,4 +194,80 @@ controller:
   throws_naming("controller: {demand: {mode: notch, notch: 2}}", "notch");
   throws_naming("controller: {mode: none}\ntorque: [{axles: [1], points_s_Nm: [[0, 0], [1, 1]]}]",
                 "torque");
+}
+
+namespace {
+// The message of the std::invalid_argument that `f` throws ("" if none).
+template <class F>
+std::string ErrorOf(F f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+// `duration_s: 0.5` then `duration_s: 5` simulated 0.5 s (issue 18, item 6).
+TEST(Config, DuplicateKeysAreErrorsNamingBothLines) {
+  const std::string e = ErrorOf([] { rcfg::ParseScenario("duration_s: 0.5\nduration_s: 5\n"); });
+  EXPECT_NE(e.find("scenario:2: duplicate key 'duration_s' (first at line 1)"), std::string::npos)
+      << e;
+  const std::string nested = ErrorOf(
+      [] { rcfg::ParseScenario("vehicle:\n  contact:\n    poisson: 0.3\n    poisson: 0.28\n"); });
+  EXPECT_NE(nested.find("duplicate key 'poisson'"), std::string::npos) << nested;
+  const std::string in_list = ErrorOf([] {
+    rcfg::ParseScenario("torque:\n  - {axles: [1], axles: [2], points_s_Nm: [[0, 1]]}\n");
+  });
+  EXPECT_NE(in_list.find("duplicate key 'axles'"), std::string::npos) << in_list;
+  EXPECT_NO_THROW(rcfg::LoadYaml("a: 1\nb: {a: 2}\nc: [{a: 3}, {a: 4}]\n", "t"));
+  // Aliases cannot make the check itself unbounded.
+  std::string bomb = "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i < 9; ++i) {
+    bomb += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [";
+    for (int k = 0; k < 10; ++k) bomb += (k ? ", *a" : "*a") + std::to_string(i - 1);
+    bomb += "]\n";
+  }
+  EXPECT_NE(ErrorOf([&] { rcfg::LoadYaml(bomb, "bomb"); }).find("too large"), std::string::npos);
+}
+
+// `vehicle: /tmp` said "error: : must be a mapping" (issue 18, item 9).
+TEST(Config, VehicleThatIsADirectoryOrADeviceNamesThePath) {
+  const std::string dir = ErrorOf([] { rcfg::ParseScenario("vehicle: /tmp\n"); });
+  EXPECT_NE(dir.find("'/tmp' is a directory"), std::string::npos) << dir;
+  const std::string dev = ErrorOf([] { rcfg::ParseScenario("vehicle: /dev/zero\n"); });
+  EXPECT_NE(dev.find("'/dev/zero' is not a regular file"), std::string::npos) << dev;
+  const std::string missing = ErrorOf([] { rcfg::ParseScenario("vehicle: /nonexistent.yaml\n"); });
+  EXPECT_NE(missing.find("cannot open '/nonexistent.yaml'"), std::string::npos) << missing;
+}
+
+// Issue 18, item 7: values that ran without a word.
+TEST(Config, ScenarioLimitsNameFieldValueAndRange) {
+  const std::string axles = ErrorOf([] {
+    rcfg::ParseScenario("torque:\n  - {axles: [1, 1, 1, 1], points_s_Nm: [[0, 1000]]}\n");
+  });
+  EXPECT_NE(axles.find("torque[0].axles[1] = 1 repeats an axle"), std::string::npos) << axles;
+  const std::string period = ErrorOf([] { rcfg::ParseScenario("sample_period_s: 1e-12\n"); });
+  EXPECT_NE(period.find("sample_period_s = 1e-12 s outside [1e-05, 10] s"), std::string::npos)
+      << period;
+  const std::string rows =
+      ErrorOf([] { rcfg::ParseScenario("duration_s: 86400\nsample_period_s: 1e-5\n"); });
+  EXPECT_NE(rows.find("duration_s / sample_period_s"), std::string::npos) << rows;
+  rcfg::Scenario s;
+  s.duration_s = -1.0;
+  EXPECT_NE(ErrorOf([&] { s.Validate(); }).find("duration_s = -1 s outside (0, 86400] s"),
+            std::string::npos);
+  s.duration_s = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(ErrorOf([&] { s.Validate(); }).find("duration_s = nan"), std::string::npos);
+  // A NaN torque was reported with the time of the point ("= 0.5 is not finite").
+  const std::string nan_torque = ErrorOf([] {
+    rcfg::ParseScenario("torque:\n  - {axles: [1], points_s_Nm: [[0, 1000], [0.5, .nan]]}\n");
+  });
+  EXPECT_NE(nan_torque.find("torque[0].points_s_Nm[1] torque_Nm = nan is not finite"),
+            std::string::npos)
+      << nan_torque;
+  const std::string huge =
+      ErrorOf([] { rcfg::ParseScenario("torque:\n  - {axles: [1], points_s_Nm: [[0, 1e9]]}\n"); });
+  EXPECT_NE(huge.find("torque_Nm = 1e+09 N m outside"), std::string::npos) << huge;
 }

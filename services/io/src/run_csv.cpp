@@ -32,6 +32,38 @@ bool ParseDouble(std::string_view cell, double& value) {
   return res.ec == std::errc() && res.ptr == cell.data() + cell.size() && std::isfinite(value);
 }
 
+// std::getline with a bound: reads up to '\n' or the end; a line longer than `max` bytes stops
+// the read at `max` (too_long set) so that a file without newlines (a disk image, NUL bytes)
+// costs at most `max` bytes of memory. `bytes` counts what was consumed.
+bool BoundedGetline(std::istream& in, std::string& line, std::size_t max, bool& too_long,
+                    std::uint64_t& bytes) {
+  line.clear();
+  too_long = false;
+  std::streambuf* sb = in.rdbuf();
+  if (!in.good() || sb == nullptr) {
+    in.setstate(std::ios::failbit);
+    return false;
+  }
+  while (true) {
+    const auto c = sb->sbumpc();
+    if (c == std::char_traits<char>::eof()) {
+      in.setstate(std::ios::eofbit);
+      if (line.empty()) {
+        in.setstate(std::ios::failbit);
+        return false;
+      }
+      return true;
+    }
+    ++bytes;
+    if (c == '\n') return true;
+    if (line.size() >= max) {
+      too_long = true;
+      return true;
+    }
+    line.push_back(static_cast<char>(c));
+  }
+}
+
 }  // namespace
 
 std::string FormatNumber(double value) {
@@ -67,8 +99,9 @@ void RunMetadata::Set(const std::string& key, const std::string& value) {
 }
 
 void RunLayout::Validate() const {
-  if (axle_count < 1 || axle_count > 64) {
-    throw std::invalid_argument("axle_count = " + std::to_string(axle_count) + " outside [1, 64]");
+  if (axle_count < 1 || axle_count > kMaxAxles) {
+    throw std::invalid_argument("axle_count = " + std::to_string(axle_count) + " outside [1, " +
+                                std::to_string(kMaxAxles) + "]");
   }
 }
 
@@ -155,8 +188,9 @@ void RunWriter::Write(const RunSample& s) {
 // ---------------------------------------------------------------------------------------------
 RunReader::RunReader(std::istream& in, std::string file_name, ReadOptions options)
     : in_(in), file_(std::move(file_name)), options_(options) {
-  while (std::getline(in_, line_)) {
-    ++line_no_;
+  while (ReadLine()) {
+    // A UTF-8 byte order mark (spreadsheet exports) is not part of the first name.
+    if (line_no_ == 1 && line_.rfind("\xEF\xBB\xBF", 0) == 0) line_.erase(0, 3);
     const std::string_view t = Trim(line_);
     if (t.empty()) continue;
     if (t.front() == '#') {
@@ -218,7 +252,7 @@ void RunReader::ParseHeader(const std::string& line) {
       const char* b = name.data() + 4;
       const char* e = name.data() + name.size();
       const auto res = std::from_chars(b, e, n);
-      if (res.ec == std::errc() && res.ptr != b && n >= 1 && n <= 64 && *res.ptr == '_') {
+      if (res.ec == std::errc() && res.ptr != b && n >= 1 && res.ptr != e && *res.ptr == '_') {
         // "axle01_..." would silently alias "axle1_...": one spelling per axle.
         if (*b == '0') {
           throw RunFormatError(file_, line_no_, name, "axle number with a leading zero");
@@ -233,6 +267,13 @@ void RunReader::ParseHeader(const std::string& line) {
           c.field = Field::kAxleRotor;
         else if (suffix == "true_force_N")
           c.field = Field::kAxleTrueForce;
+        // An axle beyond the format's limit is not an unknown column: dropping it would lose
+        // measured data without an error.
+        if (c.field != Field::kUnknown && n > kMaxAxles) {
+          throw RunFormatError(file_, line_no_, name,
+                               "axle " + std::to_string(n) + " outside [1, " +
+                                   std::to_string(kMaxAxles) + "] (the format's axle limit)");
+        }
         if (c.field != Field::kUnknown) max_axle = std::max(max_axle, n);
         if (c.field == Field::kAxleRotor) layout_.rotor_speed = true;
         if (c.field == Field::kAxleTrueForce) layout_.truth = true;
@@ -346,9 +387,26 @@ bool RunReader::ParseRow(const std::string& line, RunSample& s) {
   return true;
 }
 
+bool RunReader::ReadLine() {
+  bool too_long = false;
+  if (!BoundedGetline(in_, line_, options_.max_line_bytes, too_long, bytes_read_)) return false;
+  ++line_no_;
+  // Both limits end the read: what follows a cut line cannot be trusted to be rows.
+  if (too_long) {
+    throw RunFormatError(file_, line_no_, "",
+                         "line longer than " + std::to_string(options_.max_line_bytes) +
+                             " bytes (ReadOptions::max_line_bytes; a run file has short lines)");
+  }
+  if (bytes_read_ > options_.max_bytes) {
+    throw RunFormatError(file_, line_no_, "",
+                         "run larger than " + std::to_string(options_.max_bytes) +
+                             " bytes (ReadOptions::max_bytes; split the run)");
+  }
+  return true;
+}
+
 bool RunReader::Next(RunSample& sample) {
-  while (std::getline(in_, line_)) {
-    ++line_no_;
+  while (ReadLine()) {
     const std::string_view t = Trim(line_);
     if (t.empty() || t.front() == '#') continue;
     if (ParseRow(std::string(t), sample)) {

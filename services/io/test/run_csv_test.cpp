@@ -227,6 +227,59 @@ TEST(RunCsv, CrlfAndSpacesAreTolerated) {
   EXPECT_DOUBLE_EQ(run.samples[0].axles[0].torque_Nm, 2.0);
 }
 
+TEST(RunCsv, Utf8ByteOrderMarkIsSkipped) {
+  const RunData run = Read("\xEF\xBB\xBFtime_s,axle1_speed_radps,axle1_torque_Nm\n0,1,2\n");
+  ASSERT_EQ(run.samples.size(), 1u);
+  EXPECT_DOUBLE_EQ(run.samples[0].axles[0].torque_Nm, 2.0);
+  const RunData meta =
+      Read("\xEF\xBB\xBF# vehicle: re460\ntime_s,axle1_speed_radps,axle1_torque_Nm\n");
+  EXPECT_EQ(meta.metadata.vehicle.value_or(""), "re460");
+}
+
+// An axle beyond the limit was an unknown column: its data silently not used (issue 18, item 4).
+TEST(RunCsv, AxleBeyondTheLimitIsAnErrorNotAnUnknownColumn) {
+  std::string header = "time_s";
+  for (int a = 1; a <= 65; ++a) {
+    header += ",axle" + std::to_string(a) + "_speed_radps,axle" + std::to_string(a) + "_torque_Nm";
+  }
+  ExpectError(header + "\n", 1, "axle65_speed_radps");
+  EXPECT_NO_THROW(Read("time_s,axle1_speed_radps,axle1_torque_Nm,axle65_brake_Pa\n"));
+}
+
+// A file without newlines (a disk image, NUL bytes) is rejected after one bounded line, not
+// read whole into memory (issue 18, item 8).
+TEST(RunCsv, LineLongerThanTheLimitIsAnErrorWithBoundedMemory) {
+  ReadOptions opt;
+  opt.max_line_bytes = 4096;
+  std::istringstream nul(std::string(1 << 20, '\0'));
+  try {
+    ReadRun(nul, "zeros.bin", opt);
+    FAIL() << "accepted a file of NUL bytes";
+  } catch (const RunFormatError& e) {
+    EXPECT_EQ(e.line(), 1u);
+    EXPECT_NE(std::string(e.what()).find("longer than 4096 bytes"), std::string::npos) << e.what();
+  }
+  // Only the bound was consumed, not the whole input.
+  EXPECT_LE(static_cast<std::size_t>(nul.tellg()), 4097u);
+  std::istringstream row(std::string(kHeader2) + "0," + std::string(5000, '1') + ",2,3,4,5\n");
+  EXPECT_THROW(ReadRun(row, "run.csv", opt), RunFormatError);
+}
+
+TEST(RunCsv, RunLargerThanTheLimitIsAnErrorNamingTheLine) {
+  ReadOptions opt;
+  opt.max_bytes = 200;
+  std::string text = kHeader2;
+  for (int i = 0; i < 20; ++i) text += std::to_string(i) + ",1,2,3,4,5\n";
+  std::istringstream in(text);
+  try {
+    ReadRun(in, "run.csv", opt);
+    FAIL();
+  } catch (const RunFormatError& e) {
+    EXPECT_GT(e.line(), 2u);
+    EXPECT_NE(std::string(e.what()).find("larger than 200 bytes"), std::string::npos) << e.what();
+  }
+}
+
 TEST(EstimateCsv, WritesHeaderAndRows) {
   std::ostringstream out;
   EstimateWriter w(out);

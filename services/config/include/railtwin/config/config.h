@@ -51,6 +51,13 @@ struct ControllerSpec {
   void Validate() const;
 };
 
+/// Scenario limits (Scenario::Validate; docs/vehicle.md, "Scenario limits").
+inline constexpr double kMaxDuration_s = 86400.0;   ///< duration_s in (0, 1 day]
+inline constexpr double kMinSamplePeriod_s = 1e-5;  ///< sample_period_s in [10 us, 10 s]
+inline constexpr double kMaxSamplePeriod_s = 10.0;
+inline constexpr double kMaxRunRows = 1e8;        ///< duration_s / sample_period_s
+inline constexpr double kMaxAxleTorque_Nm = 1e6;  ///< |torque| of a profile point
+
 struct Scenario {
   std::string name = "scenario";
   vehicle::VehicleParams vehicle = vehicle::Re460();

@@ -21,7 +21,9 @@
 // An empty cell is a missing value: NaN in RunSample (never zero). A cell that is not a finite
 // number, a time that does not increase, or a row with the wrong number of cells is an error
 // (RunFormatError naming file, line and column) or, with ReadOptions::skip_bad, a skipped row
-// that is reported and counted.
+// that is reported and counted. A UTF-8 byte order mark before the first line is skipped. Lines
+// are at most ReadOptions::max_line_bytes long and a run at most ReadOptions::max_bytes large:
+// beyond either the read stops with a RunFormatError (memory stays bounded whatever the input).
 #pragma once
 
 #include <cstddef>
@@ -35,6 +37,9 @@
 #include <vector>
 
 namespace railtwin::io {
+
+/// Most wheelsets a run file may have; an axle column beyond it is an error, not an unknown column.
+inline constexpr std::size_t kMaxAxles = 64;
 
 inline constexpr double kMissing = std::numeric_limits<double>::quiet_NaN();
 
@@ -122,6 +127,12 @@ struct ReadOptions {
   /// each is counted and its message kept (up to max_messages).
   bool skip_bad = false;
   std::size_t max_messages = 100;
+  /// Longest line accepted [bytes]; a longer one is an error (bounded memory on a file without
+  /// newlines). A row of 64 axles with every column is about 7 kB.
+  std::size_t max_line_bytes = 1u << 20;
+  /// Largest run accepted [bytes]; more is an error naming the line. 64 GiB is about two days of
+  /// 4 axles at 1 kHz with every column.
+  std::uint64_t max_bytes = std::uint64_t{64} << 30;
 };
 
 /// Streaming reader: the constructor reads metadata and header, Next() one row at a time.
@@ -167,6 +178,7 @@ class RunReader {
   void ParseHeader(const std::string& line);
   bool ParseRow(const std::string& line, RunSample& sample);
   void Fail(const std::string& column, const std::string& message);
+  bool ReadLine();
 
   std::istream& in_;
   std::string file_;
@@ -179,6 +191,7 @@ class RunReader {
   std::size_t line_no_ = 0;
   std::size_t rows_ = 0;
   std::size_t bad_rows_ = 0;
+  std::uint64_t bytes_read_ = 0;
   double last_time_s_ = -std::numeric_limits<double>::infinity();
   std::string line_;
   bool row_failed_ = false;
