@@ -83,9 +83,10 @@ HertzContact SolveHertz(double curvature_x_1pm, double curvature_y_1pm, double l
   if (!detail::PositiveFinite(load_N)) {
     detail::ThrowField("", "load_N", load_N, "(must be finite and > 0)");
   }
-  if (!detail::PositiveFinite(shear_modulus_Pa)) {
-    detail::ThrowField("", "shear_modulus_Pa", shear_modulus_Pa, "(must be finite and > 0)");
+  if (!(shear_modulus_Pa >= kMinShearModulus_Pa && shear_modulus_Pa <= kMaxShearModulus_Pa)) {
+    detail::ThrowField("", "shear_modulus_Pa", shear_modulus_Pa, "(must be in [1e6, 1e13] Pa)");
   }
+  if (load_N > kMaxLoad_N) detail::ThrowField("", "load_N", load_N, "(must be in (0, 1e8] N)");
   if (!(poisson >= 0.0 && poisson < 0.5)) {
     detail::ThrowField("", "poisson", poisson, "(must be in [0, 0.5))");
   }

@@ -50,6 +50,14 @@ void ValidatePatch(const ContactPatch& p, std::string_view prefix) {
   RequirePositive(prefix, "a_m", p.a_m);
   RequirePositive(prefix, "b_m", p.b_m);
   RequirePositive(prefix, "shear_modulus_Pa", p.shear_modulus_Pa);
+  // Magnitude limits: far outside them the products overflow or underflow (FASTSIM returned
+  // -0 N for G = 1e200) and the number is a typing error, not a material.
+  if (p.load_N > kMaxLoad_N) ThrowField(prefix, "load_N", p.load_N, "(must be in (0, 1e8] N)");
+  if (p.a_m > kMaxSemiAxis_m) ThrowField(prefix, "a_m", p.a_m, "(must be in (0, 1] m)");
+  if (p.b_m > kMaxSemiAxis_m) ThrowField(prefix, "b_m", p.b_m, "(must be in (0, 1] m)");
+  if (p.shear_modulus_Pa < kMinShearModulus_Pa || p.shear_modulus_Pa > kMaxShearModulus_Pa) {
+    ThrowField(prefix, "shear_modulus_Pa", p.shear_modulus_Pa, "(must be in [1e6, 1e13] Pa)");
+  }
   if (!(p.poisson >= 0.0 && p.poisson <= 0.5)) {
     ThrowField(prefix, "poisson", p.poisson, "(must be in [0, 0.5])");
   }

@@ -127,6 +127,9 @@ TEST(Hertz, BadInput) {
   ExpectThrowsNaming(0.8, 0.3, -1.0, 8e10, 0.28, "load_N = -1");
   ExpectThrowsNaming(0.8, 0.3, inf, 8e10, 0.28, "load_N");
   ExpectThrowsNaming(0.8, 0.3, 1e5, 0.0, 0.28, "shear_modulus_Pa = 0");
+  ExpectThrowsNaming(0.8, 0.3, 1e5, 1e200, 0.28,
+                     "shear_modulus_Pa = 1e+200 (must be in [1e6, 1e13] Pa)");
+  ExpectThrowsNaming(0.8, 0.3, 1e9, 8e10, 0.28, "load_N = 1000000000 (must be in (0, 1e8] N)");
   ExpectThrowsNaming(0.8, 0.3, 1e5, 8e10, 0.5, "poisson = 0.5");
   ExpectThrowsNaming(0.8, 0.3, 1e5, 8e10, nan, "poisson");
   EXPECT_THROW(SolveWheelRailHertz(0.0, inf, 0.3, 1e5, 8e10, 0.28), std::invalid_argument);

@@ -438,6 +438,23 @@ TEST(PolachValidation, PatchFields) {
                std::invalid_argument);
 }
 
+// A modulus typed with a wrong exponent gave FASTSIM -0 N without an error (issue 18, item 7).
+TEST(PolachValidation, MagnitudesOutsideTheirRangeNameFieldValueAndRange) {
+  ContactPatch p = Eurosprinter();
+  p.shear_modulus_Pa = 1e200;
+  ExpectInvalid([&] { p.Validate(); }, "shear_modulus_Pa = 1e+200 (must be in [1e6, 1e13] Pa)");
+  ExpectInvalid([&] { PreparePatch(p); }, "shear_modulus_Pa = 1e+200");
+  p.shear_modulus_Pa = 8.2e4;  // kPa typed as Pa... the other way round
+  ExpectInvalid([&] { p.Validate(); }, "shear_modulus_Pa = 82000");
+  p = Eurosprinter();
+  p.load_N = 1e9;
+  ExpectInvalid([&] { p.Validate(); }, "load_N = 1000000000 (must be in (0, 1e8] N)");
+  p = Eurosprinter();
+  p.a_m = 2.0;
+  ExpectInvalid([&] { p.Validate(); }, "a_m = 2 (must be in (0, 1] m)");
+  EXPECT_NO_THROW(Eurosprinter().Validate());
+}
+
 TEST(PolachValidation, CreepFields) {
   const PreparedPatch pp = PreparePatch(Eurosprinter());
   for (double v : {kNaN, kInf, -kInf}) {

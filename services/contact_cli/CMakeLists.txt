@@ -6,12 +6,12 @@ add_library(railtwin_contact_cli_lib
   src/plot.cpp)
 add_library(railtwin::contact_cli ALIAS railtwin_contact_cli_lib)
 target_include_directories(railtwin_contact_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(railtwin_contact_cli_lib PUBLIC railtwin::contact PRIVATE yaml-cpp)
+target_link_libraries(railtwin_contact_cli_lib PUBLIC railtwin::contact PRIVATE railtwin::yaml yaml-cpp)
 railtwin_warnings(railtwin_contact_cli_lib)
 
 add_executable(railtwin_contact_cli src/main.cpp)
 set_target_properties(railtwin_contact_cli PROPERTIES OUTPUT_NAME railtwin-contact)
-target_link_libraries(railtwin_contact_cli PRIVATE railtwin::contact_cli CLI11::CLI11)
+target_link_libraries(railtwin_contact_cli PRIVATE railtwin::contact_cli railtwin::io CLI11::CLI11)
 railtwin_warnings(railtwin_contact_cli)
 
 railtwin_test(railtwin_contact_cli_test

@@ -11,3 +11,7 @@ railtwin_test(railtwin_sim_test
 if(TARGET railtwin_sim_test)
   target_include_directories(railtwin_sim_test PRIVATE src)
 endif()
+if(TARGET railtwin_sim_test)
+  target_compile_definitions(railtwin_sim_test PRIVATE RAILTWIN_SIM_EXE="$<TARGET_FILE:railtwin_sim>")
+  add_dependencies(railtwin_sim_test railtwin_sim)
+endif()

@@ -1,7 +1,9 @@
 // railtwin-contact: adhesion curves and batch creep forces from the contact library.
 #include <CLI/CLI.hpp>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -15,6 +17,7 @@
 #include "railtwin/contact_cli/curve.h"
 #include "railtwin/contact_cli/params_file.h"
 #include "railtwin/contact_cli/plot.h"
+#include "railtwin/io/safe_output.h"
 
 namespace {
 
@@ -45,14 +48,30 @@ struct CurveArgs {
   bool nondim = false;
 };
 
-void WriteFile(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  out.close();
-  if (!out) throw std::runtime_error("cannot write '" + path + "'");
+// stdout as an output: a short write or a failing flush (a full disk behind a redirection,
+// /dev/full) is an error naming the cause, never exit 0 with a cut table.
+void WriteStdout(const std::string& text) {
+  errno = 0;
+  const std::size_t n = std::fwrite(text.data(), 1, text.size(), stdout);
+  if (n != text.size() || std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    throw railtwin::io::OutputError(
+        "stdout", std::string("write failed: ") + (errno ? std::strerror(errno) : "short write"));
+  }
+}
+
+// Files the curve reads (parameter files, reference CSVs): outputs may not be one of them.
+std::vector<std::string> CurveInputs(const CurveArgs& args) {
+  std::vector<std::string> in = args.params;
+  in.insert(in.end(), args.references.begin(), args.references.end());
+  return in;
 }
 
 int RunCurve(const CurveArgs& args) {
+  // Checked before anything is computed or opened: `--csv p.yaml --params p.yaml` destroyed
+  // the parameter file.
+  const std::vector<std::string> inputs = CurveInputs(args);
+  const std::string csv_path = args.csv == "-" ? std::string() : args.csv;
+  railtwin::io::CheckOutputs({csv_path, args.plot}, inputs);
   c::ContactPatch patch;
   patch.load_N = args.load_N;
   patch.shear_modulus_Pa = args.shear_modulus_Pa;
@@ -93,20 +112,25 @@ int RunCurve(const CurveArgs& args) {
   }
 
   const std::string csv = cli::CurveCsv(curves);
-  if (args.csv.empty() || args.csv == "-") {
-    std::fwrite(csv.data(), 1, csv.size(), stdout);
+  if (csv_path.empty()) {
+    WriteStdout(csv);
   } else {
-    WriteFile(args.csv, csv);
+    railtwin::io::SafeOutputFile out(csv_path, inputs);
+    out.stream() << csv;
+    out.Commit();
   }
   if (!args.plot.empty()) {
+    railtwin::io::SafeOutputFile png(args.plot, inputs,
+                                     railtwin::io::SafeOutputFile::Mode::kExternal);
     cli::PlotOptions plot;
-    plot.png_path = args.plot;
+    plot.png_path = png.temp_path();
     plot.title = args.title;
     plot.nondim = args.nondim;
     for (const std::string& path : args.references) {
       plot.references.push_back(cli::LoadReferenceCsv(path));
     }
     cli::RenderPlot(cli::GnuplotScript(curves, plot));
+    png.Commit();
   }
   std::fprintf(stderr,
                "contact: Q = %.6g N, a = %.4f mm, b = %.4f mm, G = %.4g Pa, nu = %.3g, "
@@ -116,12 +140,26 @@ int RunCurve(const CurveArgs& args) {
   return 0;
 }
 
-int RunBatch(int grid) {
+int RunBatch(int grid, const std::string& in_path, const std::string& out_path) {
   cli::BatchOptions options;
   options.fastsim_grid = grid;
-  const std::string out = cli::RunBatch(std::cin, options);
-  std::fwrite(out.data(), 1, out.size(), stdout);
-  return std::fflush(stdout) == 0 ? 0 : 1;
+  std::optional<railtwin::io::SafeOutputFile> file;
+  if (!out_path.empty() && out_path != "-") file.emplace(out_path, std::vector{in_path});
+  std::string out;
+  if (in_path.empty() || in_path == "-") {
+    out = cli::RunBatch(std::cin, options);
+  } else {
+    std::ifstream in(in_path);
+    if (!in) throw std::runtime_error(in_path + ": cannot open");
+    out = cli::RunBatch(in, options);
+  }
+  if (file) {
+    file->stream() << out;
+    file->Commit();
+  } else {
+    WriteStdout(out);
+  }
+  return 0;
 }
 
 }  // namespace
@@ -180,6 +218,11 @@ int main(int argc, char** argv) {
       "poisson,sx,sy,spin_1pm,speed_mps,mu0,A,B_spm,kA,kS,model), CSV on stdout");
   batch->add_option("--grid", batch_grid, "FASTSIM elements per direction for fastsim rows")
       ->capture_default_str();
+  std::string batch_in, batch_out;
+  batch->add_option("--in", batch_in, "read the cases from this file instead of stdin");
+  batch->add_option("--out", batch_out,
+                    "write the result here (temporary file renamed when complete) instead of "
+                    "stdout");
 
   try {
     app.parse(argc, argv);
@@ -188,7 +231,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*curve) return RunCurve(ca);
-    return RunBatch(batch_grid);
+    return RunBatch(batch_grid, batch_in, batch_out);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "railtwin-contact: error: %s\n", e.what());
     return 1;

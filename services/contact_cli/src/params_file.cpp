@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string_view>
+#include "railtwin/config/yaml_load.h"
 
 namespace railtwin::contact_cli {
 namespace {
@@ -40,9 +41,11 @@ double ReadNumber(const YAML::Node& root, const std::string& file, std::string_v
 LabelledParameters LoadFile(const std::string& file) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(file);
+    root = config::LoadYamlFile(file);
   } catch (const YAML::Exception& e) {
     Fail(file, std::string("cannot read YAML: ") + e.what());
+  } catch (const std::invalid_argument& e) {
+    Fail(file, e.what());
   }
   if (!root.IsMap()) Fail(file, "expected a mapping with keys mu0, A, B_spm, kA, kS");
   for (const auto& entry : root) {

@@ -185,4 +185,57 @@ TEST_F(ContactCliExe, CurveBadArgumentsFail) {
   EXPECT_THAT(r.err, HasSubstr("step"));
 }
 
+// `curve --csv p.yaml --params p.yaml` overwrote the parameter file (issue 18, item 1).
+TEST_F(ContactCliExe, CurveRefusesAnOutputThatIsAnInput) {
+  const auto params = dir_ / "p.yaml";
+  std::ofstream(params) << "mu0: 0.33\nA: 1\nB_spm: 0\nkA: 1\nkS: 1\n";
+  const std::string before = ReadFile(params);
+  for (const std::string opt : {"--csv", "--plot"}) {
+    const Result r = Run("curve --speed-kmh 40 --params '" + params.string() + "' " + opt + " '" +
+                         params.string() + "'");
+    EXPECT_EQ(r.status, 1) << opt;
+    EXPECT_THAT(r.err, HasSubstr("is the input")) << opt;
+  }
+  EXPECT_EQ(ReadFile(params), before);
+  // A batch --out that is its --in.
+  std::ofstream(dir_ / "cases.csv") << kHeader + kGood;
+  const Result b = Run("batch --in '" + (dir_ / "cases.csv").string() + "' --out '" +
+                       (dir_ / "cases.csv").string() + "'");
+  EXPECT_EQ(b.status, 1);
+  EXPECT_THAT(b.err, HasSubstr("is the input"));
+  EXPECT_EQ(ReadFile(dir_ / "cases.csv"), kHeader + kGood);
+}
+
+// `batch > /dev/full` exited 1 without a message; on a full disk 0 with a cut table.
+TEST_F(ContactCliExe, BatchWriteErrorNamesTheCause) {
+  std::ofstream(dir_ / "in.csv") << kHeader + kGood;
+  const std::string cmd = std::string("'") + RAILTWIN_CONTACT_EXE + "' batch < '" +
+                          (dir_ / "in.csv").string() + "' > /dev/full 2> '" +
+                          (dir_ / "err").string() + "'";
+  const int raw = std::system(cmd.c_str());
+  EXPECT_EQ(WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, 1);
+  EXPECT_THAT(ReadFile(dir_ / "err"), HasSubstr("stdout: write failed: No space left on device"));
+  const Result r = Run("batch --out /dev/full", kHeader + kGood);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.err, HasSubstr("/dev/full: write failed: No space left on device"));
+  // --out writes the same table as stdout.
+  const Result f = Run("batch --out '" + (dir_ / "res.csv").string() + "'", kHeader + kGood);
+  ASSERT_EQ(f.status, 0) << f.err;
+  std::istringstream in(kHeader + kGood);
+  EXPECT_EQ(ReadFile(dir_ / "res.csv"), railtwin::contact_cli::RunBatch(in));
+}
+
+// FASTSIM with G = 1e200 gave -0 N without an error (issue 18, item 7).
+TEST_F(ContactCliExe, AbsurdShearModulusIsAnErrorNamingTheRange) {
+  const Result r =
+      Run("curve --speed-kmh 40 --params dry --model fastsim --shear-modulus-Pa 1e200");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.err, HasSubstr("shear_modulus_Pa = 1e+200 (must be in [1e6, 1e13] Pa)"));
+  const Result b = Run("batch", kHeader +
+                                    "106700,0.0063035,0.0126076,1e200,0.28,0.002,0,0,10,0.33,1,0,"
+                                    "1,1,fastsim\n");
+  EXPECT_NE(b.status, 0);
+  EXPECT_THAT(b.err, HasSubstr("shear_modulus_Pa"));
+}
+
 }  // namespace

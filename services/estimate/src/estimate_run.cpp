@@ -9,13 +9,16 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
 
+#include "railtwin/config/yaml_load.h"
 #include "railtwin/io/estimate_csv.h"
 #include "railtwin/io/run_csv.h"
+#include "railtwin/io/safe_output.h"
 
 namespace railtwin::estimate {
 namespace {
@@ -62,7 +65,7 @@ Truth ReadTruthFile(const std::string& path) {
 }
 
 void WritePlot(const EstimateOptions& opt, const std::vector<std::array<double, 4>>& vehicle_rows,
-               const Truth& truth, std::ostream& log) {
+               const Truth& truth, io::SafeOutputFile& png, std::ostream& log) {
   const fs::path dir = fs::temp_directory_path();
   const std::string stem =
       "railtwin-estimate-" + std::to_string(std::hash<std::string>{}(opt.out_path + opt.plot_path));
@@ -83,7 +86,7 @@ void WritePlot(const EstimateOptions& opt, const std::vector<std::array<double, 
   {
     std::ofstream g(script);
     g << "set terminal pngcairo size 1200,700\n"
-      << "set output '" << opt.plot_path << "'\n"
+      << "set output '" << png.temp_path() << "'\n"
       << "set xlabel 'time [s]'\nset ylabel 'adhesion coefficient [-]'\n"
       << "set title 'railtwin-estimate: " << fs::path(opt.run_path).filename().string()
       << "' noenhanced\n"
@@ -105,6 +108,7 @@ void WritePlot(const EstimateOptions& opt, const std::vector<std::array<double, 
   fs::remove(tdata);
   fs::remove(script);
   if (rc != 0) throw std::runtime_error("gnuplot failed (exit " + std::to_string(rc) + ")");
+  png.Commit();
   log << "plot written to " << opt.plot_path << '\n';
 }
 
@@ -116,7 +120,7 @@ estimator::EstimatorVehicle LoadVehicle(const std::string& name_or_path) {
   if (!is_file) return estimator::VehiclePreset(name_or_path);
   YAML::Node root;
   try {
-    root = YAML::LoadFile(name_or_path);
+    root = config::LoadYamlFile(name_or_path);
   } catch (const YAML::Exception& e) {
     throw std::runtime_error(name_or_path + ": " + e.what());
   }
@@ -170,6 +174,10 @@ EstimateSummary RunEstimate(const EstimateOptions& opt, std::ostream& log) {
     throw std::invalid_argument("output_period_s = " + std::to_string(opt.output_period_s) +
                                 " (must be > 0)");
   }
+  // Outputs are checked against every input before anything is opened for writing, and
+  // written to temporary files renamed at the end: a failed run leaves no half output.
+  const std::vector<std::string> inputs{opt.run_path, opt.truth_path, opt.vehicle};
+  io::CheckOutputs({opt.out_path, opt.plot_path}, inputs);
   std::ifstream in(opt.run_path);
   if (!in) throw io::RunFormatError(opt.run_path, 0, "", "cannot open file");
   std::error_code ec;
@@ -194,11 +202,22 @@ EstimateSummary RunEstimate(const EstimateOptions& opt, std::ostream& log) {
         << axles << ": using the run's\n";
     vehicle.axle_count = axles;
   }
-  if (reader.metadata().train_mass_kg) vehicle.train_mass_kg = *reader.metadata().train_mass_kg;
+  if (reader.metadata().train_mass_kg) {
+    vehicle.train_mass_kg = *reader.metadata().train_mass_kg;
+    try {
+      vehicle.Validate();
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(opt.run_path + ": metadata train_mass_kg: " + e.what());
+    }
+  }
 
   estimator::WheelRailEstimator est(vehicle);
-  std::ofstream out(opt.out_path);
-  if (!out) throw std::runtime_error(opt.out_path + ": cannot open for writing");
+  io::SafeOutputFile out_file(opt.out_path, inputs);
+  std::optional<io::SafeOutputFile> png;
+  if (!opt.plot_path.empty()) {
+    png.emplace(opt.plot_path, inputs, io::SafeOutputFile::Mode::kExternal);
+  }
+  std::ostream& out = out_file.stream();
   io::EstimateWriter writer(out);
 
   Truth truth = opt.truth_path.empty() ? Truth{} : ReadTruthFile(opt.truth_path);
@@ -256,6 +275,7 @@ EstimateSummary RunEstimate(const EstimateOptions& opt, std::ostream& log) {
         writer.Write(row);
       }
     }
+    if ((reader.rows_read() & 0xFFFu) == 0) out_file.Check();  // a full disk stops the run early
     if (opt.progress && file_size > (8u << 20)) {
       const auto pos = in.tellg();
       if (pos > 0) {
@@ -267,7 +287,11 @@ EstimateSummary RunEstimate(const EstimateOptions& opt, std::ostream& log) {
       }
     }
   }
-  if (!out) throw std::runtime_error(opt.out_path + ": write failed");
+  if (reader.rows_read() == 0) {
+    throw io::RunFormatError(opt.run_path, reader.line(), "",
+                             "no data rows (the run has only its header): nothing to estimate");
+  }
+  out_file.Commit();
   sum.rows_read = reader.rows_read();
   sum.bad_rows = reader.bad_rows();
   sum.rows_written = writer.rows_written();
@@ -288,7 +312,7 @@ EstimateSummary RunEstimate(const EstimateOptions& opt, std::ostream& log) {
         << 100.0 * tc.ok_within_2sigma / ok << " %, 3 sigma " << 100.0 * tc.ok_within_3sigma / ok
         << " %); truth outside 3 sigma in " << tc.outside_3sigma << " rows\n";
   }
-  if (!opt.plot_path.empty()) WritePlot(opt, vehicle_rows, truth, log);
+  if (png) WritePlot(opt, vehicle_rows, truth, *png, log);
   return sum;
 }
 

@@ -3,6 +3,7 @@
 
 #include <exception>
 #include <iostream>
+#include <string>
 
 #include "railtwin/estimate/estimate_run.h"
 
@@ -15,8 +16,21 @@ int main(int argc, char** argv) {
   app.add_option("--out", opt.out_path, "estimate CSV to write")->required();
   app.add_option("--plot", opt.plot_path, "PNG plot of mu_max +- 2 sigma vs mu_used (gnuplot)");
   app.add_option("--truth", opt.truth_path, "CSV with time_s,true_mu_max for the plot");
-  app.add_option("--every", opt.output_period_s, "estimate row period [s]")
-      ->check(CLI::PositiveNumber);
+  app.add_option("--every", opt.output_period_s, "estimate row period [s], in (0, 3600]")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            double x = 0.0;
+            try {
+              std::size_t n = 0;
+              x = std::stod(v, &n);
+              if (n != v.size()) return "--every = '" + v + "' is not a number of seconds";
+            } catch (const std::exception&) {
+              return "--every = '" + v + "' is not a number of seconds";
+            }
+            if (!(x > 0.0 && x <= 3600.0)) return "--every = " + v + " s outside (0, 3600] s";
+            return {};
+          },
+          "SECONDS in (0, 3600]"));
   app.add_flag("--skip-bad", opt.skip_bad, "skip malformed rows (reported and counted)");
   bool quiet = false;
   app.add_flag("--quiet", quiet, "no progress lines");

@@ -9,6 +9,7 @@
 
 #include "plant.h"
 #include "railtwin/io/run_csv.h"
+#include "railtwin/io/safe_output.h"
 
 namespace railtwin::estimate {
 namespace {
@@ -190,6 +191,106 @@ TEST(EstimateRun, VehicleFromPresetOrYaml) {
     o << "mass_kgg: 5\n";
   }
   EXPECT_THROW(LoadVehicle((dir / "typo.yaml").string()), std::invalid_argument);
+  fs::remove_all(dir);
+}
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// `--out a.csv` on the run a.csv overwrote the measured run; `--plot a.csv` turned it into a
+// PNG (issue 18, item 1). Now refused before anything is opened, the run left as it was.
+TEST(EstimateRun, AnOutputThatIsTheRunIsRefusedAndTheRunKept) {
+  const fs::path dir = TempDir();
+  {
+    std::ofstream o(dir / "a.csv");
+    o << "time_s,axle1_speed_radps,axle1_torque_Nm\n0,10,100\n0.001,10,100\n";
+  }
+  const std::string before = Slurp(dir / "a.csv");
+  fs::create_symlink(dir / "a.csv", dir / "link.csv");
+  fs::create_hard_link(dir / "a.csv", dir / "hard.csv");
+  for (const auto& [out, plot] :
+       std::vector<std::pair<fs::path, fs::path>>{{dir / "a.csv", {}},
+                                                  {dir / "link.csv", {}},
+                                                  {dir / "hard.csv", {}},
+                                                  {dir / "est.csv", dir / "a.csv"},
+                                                  {dir / "est.csv", dir / "est.csv"}}) {
+    EstimateOptions opt;
+    opt.run_path = (dir / "a.csv").string();
+    opt.out_path = out.string();
+    opt.plot_path = plot.string();
+    std::ostringstream log;
+    EXPECT_THROW(RunEstimate(opt, log), io::OutputError) << out << " " << plot;
+  }
+  EXPECT_EQ(Slurp(dir / "a.csv"), before);
+  EXPECT_FALSE(fs::exists(dir / "est.csv"));
+  fs::remove_all(dir);
+}
+
+TEST(EstimateRun, WriteErrorEndsTheRunNamingThePath) {
+  const fs::path dir = TempDir();
+  WriteRun(dir / "run.csv", true);
+  EstimateOptions opt;
+  opt.run_path = (dir / "run.csv").string();
+  opt.out_path = "/dev/full";
+  opt.progress = false;
+  std::ostringstream log;
+  try {
+    RunEstimate(opt, log);
+    FAIL() << "no error writing /dev/full";
+  } catch (const io::OutputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/dev/full: write failed: No space left on device"),
+              std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+// A header-only run gave "mu_max = nan +- nan" and exit 0 (issue 18, item 7).
+TEST(EstimateRun, HeaderOnlyRunIsAnError) {
+  const fs::path dir = TempDir();
+  {
+    std::ofstream o(dir / "empty.csv");
+    o << "# vehicle: re460\ntime_s,axle1_speed_radps,axle1_torque_Nm\n";
+  }
+  EstimateOptions opt;
+  opt.run_path = (dir / "empty.csv").string();
+  opt.out_path = (dir / "est.csv").string();
+  std::ostringstream log;
+  try {
+    RunEstimate(opt, log);
+    FAIL();
+  } catch (const io::RunFormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("no data rows"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(opt.out_path));
+  fs::remove_all(dir);
+}
+
+// 484 (tonnes typed as kg) is lighter than the locomotive (issue 18, item 7).
+TEST(EstimateRun, TrainMassLighterThanTheVehicleNamesFieldValueAndRange) {
+  const fs::path dir = TempDir();
+  {
+    std::ofstream o(dir / "run.csv");
+    o << "# train_mass_kg: 484\ntime_s,axle1_speed_radps,axle1_torque_Nm,axle2_speed_radps,"
+         "axle2_torque_Nm,axle3_speed_radps,axle3_torque_Nm,axle4_speed_radps,axle4_torque_Nm\n"
+         "0,10,100,10,100,10,100,10,100\n";
+  }
+  EstimateOptions opt;
+  opt.run_path = (dir / "run.csv").string();
+  opt.out_path = (dir / "est.csv").string();
+  std::ostringstream log;
+  try {
+    RunEstimate(opt, log);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("train_mass_kg = 484"), std::string::npos) << w;
+    EXPECT_NE(w.find("must be in [mass_kg = "), std::string::npos) << w;
+  }
   fs::remove_all(dir);
 }
 

@@ -145,9 +145,14 @@ SafeOutputFile::SafeOutputFile(std::string path, const std::vector<std::string>&
   } else {
     static std::atomic<unsigned> counter{0};
     const fs::path t(target_);
-    temp_ = (t.parent_path() / ("." + t.filename().string() + ".tmp-" + std::to_string(::getpid()) +
-                                "-" + std::to_string(counter++)))
-                .string();
+    // Built by appending: GCC 12 warns (-Wrestrict, a false positive) on "." + std::string.
+    std::string name(1, '.');
+    name += t.filename().string();
+    name += ".tmp-";
+    name += std::to_string(::getpid());
+    name += '-';
+    name += std::to_string(counter++);
+    temp_ = (t.parent_path() / name).string();
   }
   if (mode_ == Mode::kExternal) return;
   const int flags = mode_ == Mode::kInPlace ? (O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC)

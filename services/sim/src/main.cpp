@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include <exception>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 
@@ -17,7 +18,8 @@ int main(int argc, char** argv) {
   bool fig8 = false;
   app.add_option("scenario", scenario_path, "scenario YAML (deploy/scenarios/*.yaml)");
   app.add_option("-o,--out-dir", opt.out_dir, "directory for CSV and plots");
-  app.add_option("--duration", duration, "override the scenario duration [s]");
+  auto* duration_opt =
+      app.add_option("--duration", duration, "override the scenario duration [s], in (0, 86400]");
   app.add_flag("--plot", opt.plot, "write PNG plots with gnuplot");
   app.add_flag("-q,--quiet", quiet, "no progress output");
   app.add_flag("--fig8", fig8, "quasi-static curving study of the seed's Fig. 8 instead");
@@ -30,7 +32,22 @@ int main(int argc, char** argv) {
       return 2;
     }
     auto s = railtwin::config::LoadScenarioFile(scenario_path);
-    if (duration > 0.0) s.duration_s = duration;
+    if (duration_opt->count() > 0) {
+      // -1 or nan was ignored (the scenario's duration ran): a given value must be valid.
+      s.duration_s = duration;
+      try {
+        s.Validate();
+      } catch (const std::invalid_argument& e) {
+        std::cerr << "error: --duration: " << e.what() << "\n";
+        return 2;
+      }
+    }
+    opt.inputs = {scenario_path};
+    if (s.vehicle_ref != "re460") {
+      const std::filesystem::path v(s.vehicle_ref);
+      opt.inputs.push_back(
+          (v.is_relative() ? std::filesystem::path(scenario_path).parent_path() / v : v).string());
+    }
     const auto r = railtwin::sim::RunScenario(s, opt, std::cerr);
     std::cerr << std::defaultfloat << std::setprecision(4) << "simulated " << r.simulated_s
               << " s in " << r.wall_s << " s wall: " << r.realtime_factor

@@ -15,6 +15,7 @@
 
 #include "closed_loop.h"
 #include "railtwin/io/run_csv.h"
+#include "railtwin/io/safe_output.h"
 #include "railtwin/vehicle/quasi_static.h"
 #include "railtwin/vehicle/sensors.h"
 #include "railtwin/vehicle/simulator.h"
@@ -203,13 +204,17 @@ RunSummary RunScenario(const config::Scenario& s, const RunOptions& opt, std::os
 
   sum.run_csv = Join(opt.out_dir, s.run_csv);
   sum.truth_csv = Join(opt.out_dir, s.truth_csv);
-  std::ofstream run_out(sum.run_csv);
-  std::ofstream truth_out(sum.truth_csv);
-  if (!run_out || !truth_out) {
-    sum.ok = false;
-    sum.message = "cannot write " + sum.run_csv + " / " + sum.truth_csv;
-    return sum;
-  }
+  if (loop) sum.control_csv = Join(opt.out_dir, s.name + "-control.csv");
+  // Outputs never overwrite an input (the scenario, the vehicle file) nor each other; they are
+  // written to temporary files and renamed once complete (io::SafeOutputFile). A write error
+  // throws io::OutputError naming the file and the cause.
+  io::CheckOutputs({sum.run_csv, sum.truth_csv, sum.control_csv}, opt.inputs);
+  io::SafeOutputFile run_file(sum.run_csv, opt.inputs);
+  io::SafeOutputFile truth_file(sum.truth_csv, opt.inputs);
+  std::optional<io::SafeOutputFile> control_file;
+  if (loop) control_file.emplace(sum.control_csv, opt.inputs);
+  std::ostream& run_out = run_file.stream();
+  std::ostream& truth_out = truth_file.stream();
   io::RunLayout layout;
   layout.axle_count = rv::kAxles;
   layout.vehicle_speed = s.sensors.radar;
@@ -222,17 +227,8 @@ RunSummary RunScenario(const config::Scenario& s, const RunOptions& opt, std::os
   meta.Set("source", s.source.empty() ? "railtwin-sim " + s.name : s.source);
   io::RunWriter writer(run_out, layout, meta);
   TruthHeader(truth_out);
-  std::ofstream control_out;
-  if (loop) {
-    sum.control_csv = Join(opt.out_dir, s.name + "-control.csv");
-    control_out.open(sum.control_csv);
-    if (!control_out) {
-      sum.ok = false;
-      sum.message = "cannot write " + sum.control_csv;
-      return sum;
-    }
-    ControlHeader(control_out, loop->DrivenAxles());
-  }
+  std::ostream& control_out = control_file ? control_file->stream() : run_out;
+  if (loop) ControlHeader(control_out, loop->DrivenAxles());
 
   const rv::TorqueFunction torque = [&s](double t, std::span<const double>) {
     return s.TorqueAt(t);
@@ -289,6 +285,7 @@ RunSummary RunScenario(const config::Scenario& s, const RunOptions& opt, std::os
       }
     }
     writer.Write(row);
+    if (i % 4096 == 0) run_file.Check();  // a full disk ends the run now, not at its end
     if (opt.progress && (i % 1000 == 0)) {
       const auto now = Clock::now();
       if (std::chrono::duration<double>(now - last_progress).count() > 2.0 || i == n) {
@@ -310,9 +307,11 @@ RunSummary RunScenario(const config::Scenario& s, const RunOptions& opt, std::os
   const auto st = sim.Stats();
   sum.steps = st.steps;
   sum.rhs_evals = st.rhs_evals;
-  run_out.close();
-  truth_out.close();
-  if (loop) control_out.close();
+  // Committed also after an integrator failure: the rows up to it are complete and tell where
+  // it failed; the tool still exits non-zero with the message.
+  run_file.Commit();
+  truth_file.Commit();
+  if (control_file) control_file->Commit();
   if (opt.plot) {
     if (loop) {
       PlotClosedLoop(s, opt.out_dir, sum.truth_csv, sum.control_csv, loop->DrivenAxles().size(),

@@ -4,6 +4,7 @@
 
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 #include "railtwin/config/config.h"
 
@@ -13,6 +14,8 @@ struct RunOptions {
   std::string out_dir = ".";
   bool progress = true;  ///< progress lines on the log stream
   bool plot = false;     ///< PNG plots with gnuplot
+  /// Files the run reads (scenario, vehicle file): an output that is one of them is refused.
+  std::vector<std::string> inputs;
 };
 
 /// Closed-loop adhesion statistics start here (the start-up transient is excluded) [s].

@@ -1,12 +1,16 @@
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
 #include "railtwin/io/run_csv.h"
+#include "railtwin/io/safe_output.h"
 #include "runner.h"
 
 namespace rs = railtwin::sim;
@@ -55,3 +59,55 @@ torque:
   for (std::string line; std::getline(truth, line);) ++rows;
   EXPECT_EQ(rows, 101);
 }
+
+namespace {
+std::string Slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+}  // namespace
+
+// `output.run_csv` naming the scenario file overwrote the scenario (issue 18, item 1); two
+// outputs that are one file are refused too.
+TEST(Runner, AnOutputThatIsTheScenarioIsRefusedBeforeAnythingIsWritten) {
+  const auto dir = std::filesystem::temp_directory_path() / "railtwin_sim_test_inputs";
+  std::filesystem::create_directories(dir);
+  const auto scenario = dir / "s.yaml";
+  std::ofstream(scenario) << "duration_s: 0.01\noutput: {run_csv: s.yaml}\n";
+  const std::string before = Slurp(scenario);
+  auto s = railtwin::config::LoadScenarioFile(scenario.string());
+  rs::RunOptions opt;
+  opt.out_dir = dir.string();
+  opt.progress = false;
+  opt.inputs = {scenario.string()};
+  std::ostringstream log;
+  EXPECT_THROW(rs::RunScenario(s, opt, log), railtwin::io::OutputError);
+  EXPECT_EQ(Slurp(scenario), before);
+  s.run_csv = "same.csv";
+  s.truth_csv = "same.csv";
+  EXPECT_THROW(rs::RunScenario(s, opt, log), railtwin::io::OutputError);
+  EXPECT_FALSE(std::filesystem::exists(dir / "same.csv"));
+  std::filesystem::remove_all(dir);
+}
+
+#ifdef RAILTWIN_SIM_EXE
+// `--duration -1` or `nan` was ignored and the scenario's duration ran (issue 18, item 7).
+TEST(SimExe, AnInvalidDurationIsAnErrorNotIgnored) {
+  const auto dir = std::filesystem::temp_directory_path() / "railtwin_sim_test_duration";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "s.yaml") << "duration_s: 0.01\n";
+  for (const std::string d : {"-1", "nan", "0", "1e9"}) {
+    const std::string cmd = std::string(RAILTWIN_SIM_EXE) + " " + (dir / "s.yaml").string() +
+                            " -q -o " + dir.string() + " --duration " + d + " 2> " +
+                            (dir / "err").string();
+    const int raw = std::system(cmd.c_str());
+    EXPECT_EQ(WEXITSTATUS(raw), 2) << d;
+    EXPECT_NE(Slurp(dir / "err").find("--duration: duration_s = "), std::string::npos)
+        << d << ": " << Slurp(dir / "err");
+    EXPECT_FALSE(std::filesystem::exists(dir / "run.csv")) << d;
+  }
+  std::filesystem::remove_all(dir);
+}
+#endif

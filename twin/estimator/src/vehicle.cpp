@@ -31,6 +31,18 @@ void EstimatorVehicle::Validate() const {
   }
   Positive("mass_kg", mass_kg);
   if (!std::isnan(train_mass_kg)) Positive("train_mass_kg", train_mass_kg);
+  // Magnitude limits (a mass typed in tonnes, or with a wrong exponent, is caught here).
+  if (mass_kg > 1e6) Bad("mass_kg", mass_kg, "(must be in (0, 1e6] kg)");
+  if (!std::isnan(train_mass_kg) && !(train_mass_kg >= mass_kg && train_mass_kg <= 1e8)) {
+    std::ostringstream rule;
+    rule << "(must be in [mass_kg = " << mass_kg
+         << ", 1e8] kg: the train includes the vehicle; tonnes typed as kg?)";
+    Bad("train_mass_kg", train_mass_kg, rule.str().c_str());
+  }
+  if (wheel_load_N > 1e7) Bad("wheel_load_N", wheel_load_N, "(must be in (0, 1e7] N)");
+  if (shear_modulus_Pa < 1e6 || shear_modulus_Pa > 1e13) {
+    Bad("shear_modulus_Pa", shear_modulus_Pa, "(must be in [1e6, 1e13] Pa)");
+  }
   Positive("wheel_load_N", wheel_load_N);
   Positive("wheel_radius_m", wheel_radius_m);
   Positive("axle_inertia_kgm2", axle_inertia_kgm2);

@@ -16,12 +16,19 @@ struct KalkerCoefficients {
   double c23 = 0.0;  ///< lateral-spin coupling [-]
 };
 
+/// Magnitude limits of a contact (ContactPatch::Validate, SolveHertz): far outside them the
+/// products of the theories overflow or underflow, and the value is a typing error.
+inline constexpr double kMaxLoad_N = 1e8;           ///< normal load, (0, 1e8] N
+inline constexpr double kMaxSemiAxis_m = 1.0;       ///< patch semi-axes, (0, 1] m
+inline constexpr double kMinShearModulus_Pa = 1e6;  ///< shear modulus, [1e6, 1e13] Pa
+inline constexpr double kMaxShearModulus_Pa = 1e13;
+
 /// Elliptic Hertzian contact patch and its elastic properties.
 struct ContactPatch {
-  double load_N = 0.0;               ///< normal (wheel) load Q [N], > 0
-  double a_m = 0.0;                  ///< semi-axis along the rolling direction x [m], > 0
-  double b_m = 0.0;                  ///< lateral semi-axis y [m], > 0
-  double shear_modulus_Pa = 8.2e10;  ///< combined shear modulus G [Pa], > 0
+  double load_N = 0.0;               ///< normal (wheel) load Q [N], in (0, kMaxLoad_N]
+  double a_m = 0.0;                  ///< semi-axis along the rolling direction x [m], (0, 1]
+  double b_m = 0.0;                  ///< lateral semi-axis y [m], (0, 1]
+  double shear_modulus_Pa = 8.2e10;  ///< combined shear modulus G [Pa], [1e6, 1e13]
   double poisson = 0.28;             ///< Poisson's ratio nu [-], in [0, 0.5]
 
   /// Throws std::invalid_argument naming the field and value on a non-finite or
