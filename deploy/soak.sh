@@ -14,7 +14,99 @@
 # probe period (default 30 s; 0 = no probe), RAILTWIN_SOAK_FORM the stream's form: `batch` (the
 # default: one AxleStateBatch of its axles per vehicle and tick, the form live services publish)
 # or `sample` (one AxleState per axle and tick). Not a ctest test: it takes the machine.
+#
+# RAILTWIN_SOAK_MODE=record: the no-silent-loss soak of the replay -> record pipeline instead.
+#   RAILTWIN_SOAK_MODE=record deploy/soak.sh BUILD_DIR OUTDIR [DURATION_S] [ROWS] [LOAD_JOBS]
+# Replays a generated 4-axle run of ROWS rows (default 200 000 rows, 800 000 axle states) at
+# --rate max into railtwin-record while LOAD_JOBS bounded busy loops (default 4, each ended by
+# `timeout DURATION_S`, default 120 s) take the CPUs. Passes when the recording holds every
+# sample of the input, value for value, and both summaries report nothing lost (dds_lost,
+# inbox_overflowed, sequence_gaps all 0): under load the replay slows down (back-pressure
+# through the recorder's KEEP_ALL readers), it does not drop. Domain RAILTWIN_SOAK_DOMAIN
+# (default 175 in this mode). Writes OUTDIR/summary.txt.
 set -euo pipefail
+if [[ ${RAILTWIN_SOAK_MODE:-bench} == record ]]; then
+  if [[ $# -lt 2 ]]; then
+    echo "usage: RAILTWIN_SOAK_MODE=record $0 BUILD_DIR OUTDIR [DURATION_S] [ROWS] [LOAD_JOBS]" >&2
+    exit 2
+  fi
+  build=$(cd "$1" && pwd)
+  mkdir -p "$2"
+  out=$(cd "$2" && pwd)
+  duration=${3:-120}
+  rows=${4:-200000}
+  jobs=${5:-4}
+  domain=${RAILTWIN_SOAK_DOMAIN:-175}
+  replay=$build/services/replay/railtwin-replay
+  record=$build/services/record/railtwin-record
+  for exe in "$replay" "$record"; do
+    [[ -x $exe ]] || { echo "soak: $exe not built" >&2; exit 1; }
+  done
+  if command -v fastdds >/dev/null; then fastdds shm clean >/dev/null 2>&1 || true; fi
+  # A 4-axle run at 1 kHz, values exact in decimal so that they compare as written.
+  awk -v n="$rows" 'BEGIN {
+      print "# railtwin measured run v1"
+      print "time_s,vehicle_speed_mps,axle1_speed_radps,axle1_torque_Nm,axle2_speed_radps,axle2_torque_Nm,axle3_speed_radps,axle3_torque_Nm,axle4_speed_radps,axle4_torque_Nm"
+      for (k = 1; k <= n; ++k) {
+        printf "%d.%03d,%d.%03d", int(k / 1000), k % 1000, 10 + int(k / 100000), k % 1000
+        for (a = 1; a <= 4; ++a) printf ",%d.%02d,%d", 20 + a, k % 100, 30000 + a * 100 + k % 977
+        printf "\n"
+      }
+    }' >"$out/in.csv"
+  pids=()
+  cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; }
+  trap cleanup EXIT
+  for ((j = 0; j < jobs; ++j)); do
+    timeout "$duration" sh -c 'while :; do :; done' &
+    pids+=($!)
+  done
+  echo "soak (record): $rows rows x 4 axles, replay --rate max -> record, $jobs busy loops for at most $duration s, domain $domain -> $out"
+  start=$(date +%s.%N)
+  "$record" --domain "$domain" --heartbeat-period 0 --out "$out/rec.csv" --overwrite \
+    --topics axle_state --count $((4 * rows)) --timeout "$duration" >"$out/record.out" 2>"$out/record.err" &
+  rec_pid=$!
+  pids+=("$rec_pid")
+  "$replay" "$out/in.csv" --domain "$domain" --heartbeat-period 0 --rate max \
+    --wait-subscribers 1 --wait-timeout 30 --ack-timeout "$duration" >"$out/replay.out" 2>"$out/replay.err" || true
+  rec_rc=0
+  wait "$rec_pid" || rec_rc=$?
+  wall=$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')
+  cleanup
+  trap - EXIT
+  # Every input row in the recording, value for value (columns matched by name).
+  diffs=$(awk -F, '
+      /^#/ || NF == 0 { next }
+      !(FILENAME in hdr) {
+        hdr[FILENAME] = 1
+        for (i = 1; i <= NF; ++i) if (FILENAME == ARGV[1]) name[i] = $i; else col[$i] = i
+        if (FILENAME == ARGV[1]) nin = NF
+        next
+      }
+      FILENAME == ARGV[1] { row[++n] = $0; next }
+      {
+        if (++m > n) { ++bad; next }
+        split(row[m], a, ",")
+        for (i = 1; i <= nin; ++i) if (a[i] + 0 != $(col[name[i]]) + 0) { ++bad; break }
+      }
+      END { if (n > m) bad += n - m; print bad + 0 }' "$out/in.csv" "$out/rec.csv")
+  rec_summary=$(grep '^record summary' "$out/record.out" || echo "record summary: none (exit $rec_rc)")
+  rep_summary=$(grep '^replay summary' "$out/replay.out" || echo "replay summary: none")
+  ok=1
+  [[ $rec_rc == 0 && $diffs == 0 ]] || ok=0
+  for k in dds_lost inbox_overflowed sequence_gaps; do
+    echo "$rec_summary" | grep -q " $k=0" || ok=0
+  done
+  echo "$rec_summary" | grep -q "samples=$((4 * rows)) rows=$rows " || ok=0
+  {
+    echo "soak (record): $rows rows x 4 axles under $jobs busy loops, wall $wall s"
+    echo "$rep_summary"
+    echo "$rec_summary"
+    echo "rows differing from the input or missing: $diffs"
+    [[ $ok == 1 ]] && echo "soak: PASS" || echo "soak: FAIL"
+  } | tee "$out/summary.txt"
+  [[ $ok == 1 ]]
+  exit
+fi
 if [[ $# -lt 2 ]]; then
   echo "usage: $0 BUILD_DIR OUTDIR [DURATION_S] [VEHICLES] [AXLES] [RATE_HZ]" >&2
   exit 2

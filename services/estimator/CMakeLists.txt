@@ -36,7 +36,7 @@ if(TARGET railtwin_estimator_service_test)
 endif()
 
 # Loopback DDS test of the process's resume: state file, stale file, latched estimate of another
-# writer (domains 112..114, UDP only).
+# writer, rejected axle states logged once per burst (domains 112..114 and 176, UDP only).
 railtwin_test(railtwin_estimator_resume_service_test
   SOURCES test/estimator_resume_service_test.cpp
   LIBS railtwin::runtime railtwin::estimator_adapter railtwin::contact

@@ -7,7 +7,7 @@ add_library(railtwin_launch_lib
 add_library(railtwin::launch ALIAS railtwin_launch_lib)
 target_include_directories(railtwin_launch_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(railtwin_launch_lib PUBLIC cxx_std_20)
-target_link_libraries(railtwin_launch_lib PRIVATE yaml-cpp)
+target_link_libraries(railtwin_launch_lib PRIVATE railtwin::yaml yaml-cpp)
 railtwin_warnings(railtwin_launch_lib)
 
 add_executable(railtwin_launch src/main.cpp)

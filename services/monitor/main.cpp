@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "json_codec.h"
+#include "railtwin/runtime/burst_log.h"
 #include "railtwin/runtime/log.h"
 #include "railtwin/runtime/pubsub.h"
 #include "railtwin/runtime/service.h"
@@ -145,12 +146,25 @@ int Monitor(rt::ServiceContext& ctx, const Options& o) {
     }
   }
   so.signal = ctx.signal();
+  // The monitor shows rival writers' samples (it is where one looks for them) and says so.
+  so.deliver_rivals = true;
   const std::string name = o.topic_prefix + std::string(rt::TopicTraits<T>::kName);
   rt::Subscriber<T> sub(ctx.participant(), name, rt::TopicTraits<T>::kQos, so);
   rt::LogInfo("monitoring " + name);
 
   Printer printer(o.format);
   SequenceGaps<T> gaps(name);
+  rt::BurstLog rivals;
+  auto report_rivals = [&](std::chrono::steady_clock::time_point now) {
+    if (const auto l = rivals.Update(sub.stats().rival_samples, now)) {
+      rt::LogWarn(name + ": " + std::to_string(l->in_burst) +
+                  (l->kind == rt::BurstLog::Kind::kStart
+                       ? " samples from a rival writer (two writers of one instance at once; "
+                         "shown here, dropped by the services)"
+                       : " rival samples in that burst") +
+                  " (" + std::to_string(l->total) + " in total)");
+    }
+  };
   long long printed = 0;
   const auto deadline = o.timeout_s > 0
                             ? std::chrono::steady_clock::now() +
@@ -165,9 +179,11 @@ int Monitor(rt::ServiceContext& ctx, const Options& o) {
       ctx.counters().received++;
       if (o.count > 0 && ++printed >= o.count) break;
     }
+    report_rivals(std::chrono::steady_clock::now());
     if (std::chrono::steady_clock::now() >= deadline) break;
   }
   gaps.Report();
+  report_rivals(std::chrono::steady_clock::now() + std::chrono::hours(1));
   if (o.count > 0 && printed < o.count && !ctx.stop_requested()) {
     rt::LogWarn("timeout: " + std::to_string(printed) + " of " + std::to_string(o.count) +
                 " samples");

@@ -63,3 +63,17 @@ if(TARGET railtwin_record_restart_test)
     RAILTWIN_ESTIMATOR_EXE="$<TARGET_FILE:railtwin-estimator>")
   add_dependencies(railtwin_record_restart_test railtwin-record)
 endif()
+
+# Output safety of the recorder over loopback DDS (domains 170 to 172): streams that share a
+# file, a write error (/dev/full), an MCAP extension in capitals.
+railtwin_test(railtwin_record_safety_test
+  SOURCES test/record_safety_test.cpp
+  LIBS railtwin::runtime railtwin::io
+  LABELS dds)
+if(TARGET railtwin_record_safety_test)
+  target_compile_definitions(railtwin_record_safety_test PRIVATE
+    RAILTWIN_REPLAY_EXE="$<TARGET_FILE:railtwin-replay>"
+    RAILTWIN_RECORD_EXE="$<TARGET_FILE:railtwin-record>"
+    RAILTWIN_ESTIMATOR_EXE="$<TARGET_FILE:railtwin-estimator>")
+  add_dependencies(railtwin_record_safety_test railtwin-replay railtwin-record)
+endif()

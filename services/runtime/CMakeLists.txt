@@ -12,10 +12,14 @@ add_library(railtwin_runtime STATIC
 add_library(railtwin::runtime ALIAS railtwin_runtime)
 target_include_directories(railtwin_runtime PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
 target_link_libraries(railtwin_runtime
-  PUBLIC railtwin::idl spdlog::spdlog yaml-cpp CLI11::CLI11
+  PUBLIC railtwin::idl spdlog::spdlog railtwin::yaml yaml-cpp CLI11::CLI11
   PRIVATE fastrtps fastcdr)
 target_compile_definitions(railtwin_runtime PRIVATE
   RAILTWIN_DEFAULT_QOS_FILE="${PROJECT_SOURCE_DIR}/deploy/qos/railtwin_qos.xml")
 railtwin_warnings(railtwin_runtime)
+
+railtwin_test(railtwin_runtime_unit_test
+  SOURCES test/burst_log_test.cpp
+  LIBS railtwin::runtime)
 
 add_subdirectory(bench)

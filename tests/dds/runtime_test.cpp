@@ -7,6 +7,7 @@
 #include <optional>
 #include <stdexcept>
 #include <thread>
+#include <vector>
 
 #include "harness.h"
 #include "railtwin/runtime/inbox.h"
@@ -30,6 +31,31 @@ TEST(Inbox, KeepsFifoOrderAndDropsOldestWhenFull) {
   EXPECT_EQ(inbox.TakeAll(), (std::vector<int>{2, 3, 4}));
   EXPECT_FALSE(inbox.TryTake().has_value());
   EXPECT_THROW(rt::Inbox<int>(0), std::invalid_argument);
+}
+
+// Back-pressure instead of loss (issue 18, item 5): a full inbox makes Push wait for the
+// consumer; Close() releases a waiting Push.
+TEST(Inbox, BlockWhenFullWaitsForTheConsumerInsteadOfDropping) {
+  rt::Inbox<int> inbox(2, nullptr, /*block_when_full=*/true);
+  std::thread producer([&] {
+    for (int i = 0; i < 100; ++i) inbox.Push(i);
+  });
+  std::vector<int> got;
+  while (got.size() < 100) {
+    for (int v : inbox.TakeAll()) got.push_back(v);
+    std::this_thread::sleep_for(1ms);
+  }
+  producer.join();
+  EXPECT_EQ(inbox.overflowed(), 0u);
+  EXPECT_GT(inbox.blocked(), 0u);
+  for (int i = 0; i < 100; ++i) ASSERT_EQ(got[static_cast<std::size_t>(i)], i);
+  inbox.Push(1);
+  inbox.Push(2);
+  std::thread stuck([&] { inbox.Push(3); });  // waits: full, nobody takes
+  std::this_thread::sleep_for(20ms);
+  inbox.Close();
+  stuck.join();
+  EXPECT_EQ(inbox.overflowed(), 1u);  // dropped at the close, and counted
 }
 
 TEST(PhaseTimes, MeansPerIterationOfEachPhase) {
@@ -165,6 +191,84 @@ TEST(PubSub, VehicleFilterAndValidatorRejectAndCount) {
   EXPECT_EQ(st.received, 3u);
   EXPECT_EQ(st.rejected, 2u);
   EXPECT_EQ(pub.published(), 3u);
+}
+
+// Two estimators for one vehicle published identical keys and sequence numbers with different
+// values and nobody noticed (issue 18, item 10). The rule: the writer of an instance owns it
+// while it writes; a second writer's samples are counted as rival samples and dropped (or
+// delivered, for the monitor); gaps in the owner's sequence numbers are counted.
+TEST(PubSub, RivalWritersAndSequenceGapsAreCounted) {
+  rt::ParticipantConfig c;
+  c.domain_id = 173;
+  rt::Participant p(c);
+  rt::Publisher<msg::AdhesionEstimate> owner(p);
+  rt::Publisher<msg::AdhesionEstimate> rival(p);
+  rt::Subscriber<msg::AdhesionEstimate>::Options o;
+  o.inbox_capacity = 1024;
+  rt::Subscriber<msg::AdhesionEstimate> sub(p, o);
+  o.deliver_rivals = true;
+  rt::Subscriber<msg::AdhesionEstimate> monitor(p, o);
+  ASSERT_TRUE(owner.WaitForMatch(2, 10s));
+  ASSERT_TRUE(rival.WaitForMatch(2, 10s));
+  ASSERT_TRUE(sub.WaitForMatch(2, 10s));
+  auto est = [](std::uint64_t seq, double mu) {
+    msg::AdhesionEstimate m;
+    m.vehicle_id(1);
+    m.axle_index(0);
+    m.sequence_number(seq);
+    m.mu_max(mu);
+    return m;
+  };
+  for (std::uint64_t k : {0, 1, 2, 5, 6}) {  // 3 and 4 missing
+    ASSERT_TRUE(owner.Write(est(k, 0.3)));
+    ASSERT_TRUE(owner.WaitForAcknowledgments(5s));
+    ASSERT_TRUE(rival.Write(est(k, 0.1)));  // same key and sequence, another value
+    ASSERT_TRUE(rival.WaitForAcknowledgments(5s));
+  }
+  std::vector<double> got;
+  while (auto m = sub.WaitTake(200ms)) got.push_back(m->mu_max());
+  EXPECT_EQ(got, (std::vector<double>{0.3, 0.3, 0.3, 0.3, 0.3}));  // never the rival's values
+  EXPECT_EQ(sub.stats().rival_samples, 5u);
+  EXPECT_EQ(sub.stats().sequence_gaps, 2u);
+  EXPECT_EQ(monitor.TakeAll().size(), 10u);
+  EXPECT_EQ(monitor.stats().rival_samples, 5u);
+  // Per topic, for the heartbeat.
+  const auto totals = p.ReaderIntegrityTotals();
+  ASSERT_EQ(totals.size(), 1u);
+  EXPECT_EQ(totals[0].topic, std::string(rt::topic::kAdhesionEstimate));
+  EXPECT_EQ(totals[0].rival_samples, 10u);
+  EXPECT_EQ(totals[0].sequence_gaps, 4u);
+}
+
+// A writer that goes away hands its instances over at once: a restarted source is not a rival.
+TEST(PubSub, AWriterThatLeftIsSucceededWithoutRivalSamples) {
+  rt::ParticipantConfig c;
+  c.domain_id = 174;
+  rt::Participant p(c);
+  rt::Subscriber<msg::AdhesionEstimate> sub(p);
+  auto est = [](std::uint64_t seq) {
+    msg::AdhesionEstimate m;
+    m.vehicle_id(1);
+    m.sequence_number(seq);
+    return m;
+  };
+  {
+    rt::Publisher<msg::AdhesionEstimate> first(p);
+    ASSERT_TRUE(first.WaitForMatch(1, 10s));
+    for (std::uint64_t k = 0; k < 3; ++k) ASSERT_TRUE(first.Write(est(k)));
+    ASSERT_TRUE(first.WaitForAcknowledgments(5s));
+  }
+  ASSERT_TRUE(sub.WaitForMatch(0, 1s));
+  for (int i = 0; i < 100 && sub.matched() > 0; ++i) std::this_thread::sleep_for(10ms);
+  rt::Publisher<msg::AdhesionEstimate> second(p);
+  ASSERT_TRUE(second.WaitForMatch(1, 10s));
+  for (std::uint64_t k = 0; k < 3; ++k) ASSERT_TRUE(second.Write(est(k)));  // from 0 again
+  ASSERT_TRUE(second.WaitForAcknowledgments(5s));
+  std::size_t n = 0;
+  while (sub.WaitTake(200ms)) ++n;
+  EXPECT_EQ(n, 6u);
+  EXPECT_EQ(sub.stats().rival_samples, 0u);
+  EXPECT_EQ(sub.stats().sequence_gaps, 0u);
 }
 
 TEST(PubSub, TopicNameWithAnotherTypeIsRefused) {

@@ -28,3 +28,4 @@ railtwin_fuzzer(fuzz_vehicle_yaml vehicle_yaml_fuzzer.cpp LIBS railtwin::config 
 railtwin_fuzzer(fuzz_launch_yaml launch_yaml_fuzzer.cpp LIBS railtwin::launch)
 railtwin_fuzzer(fuzz_contact_batch contact_batch_fuzzer.cpp LIBS railtwin::contact_cli)
 railtwin_fuzzer(fuzz_mcap_reader mcap_reader_fuzzer.cpp LIBS railtwin::mcap)
+railtwin_fuzzer(fuzz_yaml_load yaml_load_fuzzer.cpp LIBS railtwin::yaml)

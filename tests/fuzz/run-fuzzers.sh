@@ -14,7 +14,7 @@ set -euo pipefail
 SECONDS_PER_TARGET="${1:-60}"
 shift || true
 ALL_TARGETS=(fuzz_run_csv fuzz_scenario_yaml fuzz_vehicle_yaml fuzz_launch_yaml fuzz_contact_batch
-  fuzz_mcap_reader)
+  fuzz_mcap_reader fuzz_yaml_load)
 if [[ $# -gt 0 ]]; then TARGETS=("$@"); else TARGETS=("${ALL_TARGETS[@]}"); fi
 
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -53,7 +53,7 @@ for t in "${TARGETS[@]}"; do
   max_len=4096
   case "${t}" in
     fuzz_run_csv) dict_args=(-dict="${HERE}/dict/run_csv.dict") ;;
-    fuzz_scenario_yaml | fuzz_vehicle_yaml) dict_args=(-dict="${HERE}/dict/yaml_config.dict") ;;
+    fuzz_scenario_yaml | fuzz_vehicle_yaml | fuzz_yaml_load) dict_args=(-dict="${HERE}/dict/yaml_config.dict") ;;
     fuzz_launch_yaml) dict_args=(-dict="${HERE}/dict/launch_yaml.dict") ;;
     fuzz_contact_batch) dict_args=(-dict="${HERE}/dict/contact_batch.dict") ;;
     # A recording's header alone carries the IDL schemas (about 15 kB each).

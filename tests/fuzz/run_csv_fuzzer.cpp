@@ -1,8 +1,9 @@
 // Fuzzes the measured-run CSV reader (railtwin::io::RunReader, run-format.md) the way
 // railtwin-estimate reads a run: from a stream, row by row, catching RunFormatError. The first
-// input byte selects ReadOptions::skip_bad. Every accepted run must satisfy the format contract
-// (strictly increasing finite time, axles sized to the layout, values finite or NaN) and must
-// survive a RunWriter round trip unchanged; a violation aborts, which libFuzzer reports.
+// input byte selects ReadOptions::skip_bad (bit 0) and small line and size limits (bit 1). Every
+// accepted run must satisfy the format contract (strictly increasing finite time, axles sized to
+// the layout, values finite or NaN) and must survive a RunWriter round trip unchanged; a violation
+// aborts, which libFuzzer reports.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -66,6 +67,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   railtwin::io::ReadOptions options;
   options.skip_bad = (data[0] & 1U) != 0;
   options.max_messages = 8;
+  // Bit 1: small line and size limits, so that the bounded line reader's limits are reached
+  // within libFuzzer's input sizes.
+  if ((data[0] & 2U) != 0) {
+    options.max_line_bytes = 64;
+    options.max_bytes = 1024;
+  }
   std::istringstream in(std::string(reinterpret_cast<const char*>(data) + 1, size - 1));
 
   std::vector<RunSample> samples;

@@ -112,6 +112,24 @@ void ReadBogie(Map& m, rv::BogieParams& b) {
   m.CheckUnknown();
 }
 
+// Magnitude limits of a vehicle description (docs/vehicle.md, "Scenario limits"): beyond them
+// the value is a unit or exponent typed wrong (tonnes as kg, MPa as Pa), not a vehicle.
+void CheckVehicleMagnitudes(const rv::VehicleParams& p, const std::string& path) {
+  auto range = [&](const char* field, double v, double lo, double hi, const char* unit) {
+    if (!(v >= lo && v <= hi)) {
+      std::ostringstream os;
+      os << field << " = " << v << " " << unit << " outside [" << lo << ", " << hi << "] " << unit;
+      Fail(path, os.str());
+    }
+  };
+  range("total_mass_kg", p.total_mass_kg, 1e3, 1e6, "kg");
+  range("trailing_mass_kg", p.trailing_mass_kg, 0.0, 1e8, "kg");
+  range("bogie.wheelset_mass_kg", p.bogie.wheelset_mass_kg, 10.0, 1e5, "kg");
+  range("bogie.frame_mass_kg", p.bogie.frame_mass_kg, 10.0, 1e6, "kg");
+  range("contact.shear_modulus_Pa", p.contact.shear_modulus_Pa, 1e6, 1e13, "Pa");
+  range("contact.wheel_radius_m", p.contact.wheel_radius_m, 0.1, 2.0, "m");
+}
+
 rv::VehicleParams ReadVehicle(const YAML::Node& node, const std::string& path) {
   rv::VehicleParams p = rv::Re460();
   Map m(node, path);
@@ -142,6 +160,7 @@ rv::VehicleParams ReadVehicle(const YAML::Node& node, const std::string& path) {
   } catch (const std::invalid_argument& e) {
     Fail(path.empty() ? "vehicle" : path, e.what());
   }
+  CheckVehicleMagnitudes(p, path.empty() ? "vehicle" : path);
   return p;
 }
 

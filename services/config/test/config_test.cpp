@@ -225,8 +225,17 @@ TEST(Config, DuplicateKeysAreErrorsNamingBothLines) {
   // Aliases cannot make the check itself unbounded.
   std::string bomb = "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
   for (int i = 1; i < 9; ++i) {
-    bomb += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [";
-    for (int k = 0; k < 10; ++k) bomb += (k ? ", *a" : "*a") + std::to_string(i - 1);
+    const std::string name = std::to_string(i);
+    const std::string prev = std::to_string(i - 1);
+    bomb += 'a';
+    bomb += name;
+    bomb += ": &a";
+    bomb += name;
+    bomb += " [";
+    for (int k = 0; k < 10; ++k) {
+      bomb += k ? ", *a" : "*a";
+      bomb += prev;
+    }
     bomb += "]\n";
   }
   EXPECT_NE(ErrorOf([&] { rcfg::LoadYaml(bomb, "bomb"); }).find("too large"), std::string::npos);
@@ -270,4 +279,18 @@ TEST(Config, ScenarioLimitsNameFieldValueAndRange) {
   const std::string huge =
       ErrorOf([] { rcfg::ParseScenario("torque:\n  - {axles: [1], points_s_Nm: [[0, 1e9]]}\n"); });
   EXPECT_NE(huge.find("torque_Nm = 1e+09 N m outside"), std::string::npos) << huge;
+}
+
+TEST(Config, VehicleMagnitudesNameFieldValueAndRange) {
+  const std::string mass = ErrorOf([] { rcfg::ParseVehicle("total_mass_kg: 5e7\n"); });
+  EXPECT_NE(mass.find("total_mass_kg = 5e+07 kg outside [1000, 1e+06] kg"), std::string::npos)
+      << mass;
+  const std::string g = ErrorOf([] { rcfg::ParseVehicle("contact: {shear_modulus_Pa: 1e200}\n"); });
+  EXPECT_NE(g.find("contact.shear_modulus_Pa = 1e+200 Pa outside [1e+06, 1e+13] Pa"),
+            std::string::npos)
+      << g;
+  const std::string trailing =
+      ErrorOf([] { rcfg::ParseScenario("vehicle: {trailing_mass_kg: 5e9}\n"); });
+  EXPECT_NE(trailing.find("vehicle: trailing_mass_kg = 5e+09 kg"), std::string::npos) << trailing;
+  EXPECT_NO_THROW(rcfg::ParseVehicle("trailing_mass_kg: 5e5\n"));
 }

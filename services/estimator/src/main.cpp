@@ -11,6 +11,7 @@
 // time jumps back (its source restarted) restarts the filters and keeps the fit.
 #include <CLI/CLI.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -24,6 +25,7 @@
 
 #include "estimator_adapter.h"
 #include "railtwin/runtime/batched_input.h"
+#include "railtwin/runtime/burst_log.h"
 #include "railtwin/runtime/log.h"
 #include "railtwin/runtime/pubsub.h"
 #include "railtwin/runtime/service.h"
@@ -177,7 +179,17 @@ int Run(rt::ServiceContext& ctx, const es::EstimatorServiceConfig& cfg) {
   const std::size_t axles = cfg.vehicle.axle_count;
   rt::AxleStateInput::Options so;
   if (ctx.vehicle_id() != 0) so.vehicle_id = ctx.vehicle_id();
-  so.validator = [axles](const msg::AxleState& s) { return es::ValidAxleState(s, axles); };
+  // The last rejected sample, for the log line of a burst of rejections (the validator runs on
+  // the DDS listener thread).
+  std::atomic<std::uint64_t> last_rejected{0};  // vehicle_id << 16 | axle_index
+  so.validator = [axles, &last_rejected](const msg::AxleState& s) {
+    const bool ok = es::ValidAxleState(s, axles);
+    if (!ok) {
+      last_rejected.store((std::uint64_t{s.vehicle_id()} << 16) | s.axle_index(),
+                          std::memory_order_relaxed);
+    }
+    return ok;
+  };
   so.batch_inbox_capacity = 1u << 16;
   so.signal = ctx.signal();
   rt::AxleStateInput input(ctx.participant(), so);
@@ -256,8 +268,24 @@ int Run(rt::ServiceContext& ctx, const es::EstimatorServiceConfig& cfg) {
   std::uint64_t published = 0;
   bool overflow_reported = false;
   std::vector<es::AssembledSample> completed;
+  // No silent loss: samples the validator drops (an axle beyond axle_count, a value that is not
+  // finite or absurd) were only counted in samples_rejected; now logged once per burst.
+  rt::BurstLog rejected_log;
   auto update_counters = [&] {
     const auto st = input.stats();
+    if (const auto line = rejected_log.Update(st.rejected, std::chrono::steady_clock::now())) {
+      const std::uint64_t last = last_rejected.load(std::memory_order_relaxed);
+      const std::string counts = std::to_string(line->in_burst) + " in this burst, " +
+                                 std::to_string(line->total) + " since the start";
+      if (line->kind == rt::BurstLog::Kind::kStart) {
+        rt::LogWarn("axle states rejected (axle_index outside 1.." + std::to_string(axles) +
+                    ", or a speed or torque not finite or absurd; last: vehicle " +
+                    std::to_string(last >> 16) + " axle " + std::to_string(last & 0xFFFFu) +
+                    "): " + counts);
+      } else {
+        rt::LogWarn("axle-state rejections stopped: " + counts);
+      }
+    }
     std::uint64_t rejected = st.rejected + st.overflowed + over_capacity;
     if (st.overflowed > 0 && !overflow_reported) {
       overflow_reported = true;
@@ -360,6 +388,12 @@ int Run(rt::ServiceContext& ctx, const es::EstimatorServiceConfig& cfg) {
   }
   save_state();
   update_counters();
+  // A burst still open at the stop gets its count too.
+  if (const auto line = rejected_log.Update(
+          input.stats().rejected, std::chrono::steady_clock::now() + std::chrono::hours(1))) {
+    rt::LogWarn("axle-state rejections: " + std::to_string(line->in_burst) +
+                " in the last burst, " + std::to_string(line->total) + " since the start");
+  }
   return rt::kExitOk;
 }
 

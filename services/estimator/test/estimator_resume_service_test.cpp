@@ -13,6 +13,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "harness.h"
@@ -108,15 +109,22 @@ class ResumeService {
 
   // Feeds constant axle states of kVehicle (every wheel at 1 % creep, reference speed given)
   // until the first vehicle estimate arrives; returns it.
+  //
+  // Deterministic beside other DDS processes (it failed once in a loaded `ctest -L dds`): the
+  // estimate reader is matched before the first state is written (else the first estimates go
+  // to no one and a later one, moved further by the data, is taken for the first), and the
+  // states go through a KEEP_ALL writer that blocks instead of overwriting what the loaded
+  // estimator has not acknowledged (a sensor-class writer dropped states under load).
   std::optional<msg::AdhesionEstimate> FirstEstimate() {
-    rt::Publisher<msg::AxleState> pub(*participant_);
+    rt::Publisher<msg::AxleState> pub(*participant_, std::string(rt::topic::kAxleState),
+                                      rt::QosClass::kLockstep);
     rt::Subscriber<msg::AdhesionEstimate>::Options o;
     o.vehicle_id = kVehicle;
     o.validator = [](const msg::AdhesionEstimate& m) { return m.axle_index() == 0; };
     // KEEP_ALL: the first estimate, not the latest of a burst.
     rt::Subscriber<msg::AdhesionEstimate> sub(
         *participant_, std::string(rt::topic::kAdhesionEstimate), rt::QosClass::kLockstep, o);
-    if (!pub.WaitForMatch(1, 20s)) return std::nullopt;
+    if (!pub.WaitForMatch(1, 20s) || !sub.WaitForMatch(1, 20s)) return std::nullopt;
     const double r = estimator::VehiclePreset("re460").wheel_radius_m;
     for (int k = 0; k < 4000; ++k) {
       for (std::uint16_t a = 1; a <= 4; ++a) {
@@ -252,6 +260,54 @@ TEST(EstimatorResumeService, ResumesFromALatchedEstimateThatAnotherWriterHolds) 
   EXPECT_NEAR(first->mu_max(), m.mu_max(), 0.005);
   EXPECT_LT(first->mu_max_std(), 0.1);
   EXPECT_EQ(svc.Stop(), 0);
+}
+
+// A 9-axle run into a 4-axle estimator: 10 000 samples of axles 5 to 9 dropped with no log line,
+// only samples_rejected counted them (issue 18, item 4). Now logged once per burst, with counts.
+TEST(EstimatorResumeService, RejectedAxleStatesAreLoggedOncePerBurstWithTheirCount) {
+  ResumeService svc(176);
+  svc.Start({"--no-resume"});
+  rt::Publisher<msg::AxleState> pub(svc.participant(), std::string(rt::topic::kAxleState),
+                                    rt::QosClass::kLockstep);
+  ASSERT_TRUE(pub.WaitForMatch(1, 20s)) << svc.Log();
+  const double r = estimator::VehiclePreset("re460").wheel_radius_m;
+  constexpr int kRows = 500;
+  for (int k = 0; k < kRows; ++k) {
+    for (std::uint16_t a = 1; a <= 9; ++a) {
+      msg::AxleState s;
+      s.vehicle_id(kVehicle);
+      s.axle_index(a);
+      s.axle_count(9);
+      s.time_s(k * 1e-3);
+      s.sequence_number(static_cast<std::uint64_t>(k));
+      s.step_index(msg::kFreeRunning);
+      s.wheel_speed_radps(kSpeed_mps * 1.01 / r);
+      s.torque_Nm(20000.0);
+      ASSERT_TRUE(pub.Write(s));
+    }
+    // Paced so that the reader's KEEP_LAST history never overwrites: every state is counted.
+    if (k % 50 == 49) {
+      ASSERT_TRUE(pub.WaitForAcknowledgments(10s));
+    }
+  }
+  ASSERT_TRUE(pub.WaitForAcknowledgments(10s));
+  std::this_thread::sleep_for(1500ms);  // quiet for longer than a burst
+  ASSERT_EQ(svc.Stop(), 0) << svc.Log();
+  const std::string log = svc.Log();
+  EXPECT_NE(log.find("axle states rejected (axle_index outside 1..4"), std::string::npos) << log;
+  EXPECT_NE(log.find("last: vehicle 7 axle "), std::string::npos) << log;
+  const std::string total = std::to_string(5 * kRows) + " since the start";
+  EXPECT_NE(log.find("axle-state rejections stopped: " + std::to_string(5 * kRows) +
+                     " in this burst, " + total),
+            std::string::npos)
+      << log;
+  // One line at the start and one at the end: not one per sample.
+  std::size_t lines = 0;
+  for (std::size_t at = log.find("axle states rejected"); at != std::string::npos;
+       at = log.find("axle states rejected", at + 1)) {
+    ++lines;
+  }
+  EXPECT_EQ(lines, 1u) << log;
 }
 
 }  // namespace

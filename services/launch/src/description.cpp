@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 #include <utility>
+#include "railtwin/config/yaml_load.h"
 
 namespace railtwin::launch {
 namespace {
@@ -205,8 +206,11 @@ void ApplyOverride(Context& ctx, YAML::Node& root, const std::string& text) {
   YAML::Node value;
   try {
     value = YAML::Load(text.substr(eq + 1));
+    config::CheckNoDuplicateKeys(value, "--set " + text);
   } catch (const YAML::Exception& e) {
     throw DescriptionError("--set " + text + ": value is not valid YAML: " + e.msg);
+  } catch (const std::invalid_argument& e) {
+    throw DescriptionError(e.what());
   }
   if (!value.IsDefined() || value.IsNull()) value = YAML::Node(std::string());
 
@@ -443,6 +447,12 @@ LaunchDescription ParseDescription(const std::string& yaml_text, const std::stri
     throw DescriptionError(source + ":" + std::to_string(e.mark.line + 1) + ":" +
                            std::to_string(e.mark.column + 1) + ": invalid YAML: " + e.msg);
   }
+  // `restart: never` then `restart: always` gave never: a repeated key is an error.
+  try {
+    config::CheckNoDuplicateKeys(root, source);
+  } catch (const std::invalid_argument& e) {
+    throw DescriptionError(e.what());
+  }
   if (!root.IsMap()) {
     throw DescriptionError(source + ": the document must be a map with a 'services' list");
   }
@@ -635,11 +645,13 @@ LaunchDescription ParseDescription(const std::string& yaml_text, const std::stri
 }
 
 LaunchDescription LoadDescription(const std::string& path, const LoadOptions& options) {
-  std::ifstream in(path);
-  if (!in) throw DescriptionError(path + ": cannot read the launch file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return ParseDescription(text.str(), path, options);
+  std::string text;
+  try {
+    text = config::ReadYamlFileText(path);
+  } catch (const std::invalid_argument& e) {
+    throw DescriptionError(std::string(e.what()) + " (the launch file)");
+  }
+  return ParseDescription(text, path, options);
 }
 
 }  // namespace railtwin::launch

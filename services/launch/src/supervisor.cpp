@@ -63,6 +63,19 @@ void WriteAll(int fd, std::string_view data) {
   }
 }
 
+// Like WriteAll, but returns 0 or the errno of the failed write (log files must report it).
+int WriteAllErr(int fd, std::string_view data) {
+  while (!data.empty()) {
+    const ssize_t n = ::write(fd, data.data(), data.size());
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return errno;
+    }
+    data.remove_prefix(static_cast<std::size_t>(n));
+  }
+  return 0;
+}
+
 std::string SignalName(int signo) {
   const char* abbrev = ::sigabbrev_np(signo);
   return abbrev ? std::string("SIG") + abbrev : "signal " + std::to_string(signo);
@@ -94,6 +107,9 @@ struct Service {
   int restarts = 0;
   bool ready = false;
   int log_fd = -1;
+  std::string log_path;
+  int log_errno = 0;           // of the failing write, 0 while the log file takes lines
+  std::uint64_t log_lost = 0;  // lines that did not reach the log file
 };
 
 class Supervisor {
@@ -149,6 +165,13 @@ class Supervisor {
       Wait(NextDeadline());
     }
     DrainAll(/*final=*/true);
+    for (const auto& s : services_) {
+      if (s.log_lost > 0) {
+        Message("log file '" + s.log_path + "': " + std::to_string(s.log_lost) +
+                " lines lost (write errors)");
+      }
+    }
+    if (log_lost_ > 0 && result_ == kExitOk) result_ = kExitLogLost;
     Message("all services stopped (" + stop_reason_ + "); exit code " + std::to_string(result_));
     return result_;
   }
@@ -170,6 +193,7 @@ class Supervisor {
       const std::string path = d_.log_dir + "/" + s.spec->name + ".log";
       s.log_fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
       if (s.log_fd < 0) throw SystemError("cannot open log file '" + path + "'");
+      s.log_path = path;
     }
   }
 
@@ -177,7 +201,28 @@ class Supervisor {
 
   void ServiceMessage(Service& s, const std::string& text) {
     Message(text);
-    if (s.log_fd >= 0) WriteAll(s.log_fd, "railtwin-launch: " + text + "\n");
+    WriteLog(s, "railtwin-launch: " + text + "\n");
+  }
+
+  // A log file that stops taking lines (a full disk) is said on stderr at once, with the
+  // path and the cause, once per failure; the lines lost are counted, reported when it takes
+  // lines again and at the end, and make the exit code non-zero (kExitLogLost).
+  void WriteLog(Service& s, std::string_view line) {
+    if (s.log_fd < 0) return;
+    const int err = WriteAllErr(s.log_fd, line);
+    if (err != 0) {
+      ++s.log_lost;
+      ++log_lost_;
+      if (s.log_errno == 0) {
+        s.log_errno = err;
+        Message("log file '" + s.log_path + "': write failed: " + std::strerror(err) +
+                " (output of '" + s.spec->name + "' still shown here, not in the file)");
+      }
+    } else if (s.log_errno != 0) {
+      s.log_errno = 0;
+      Message("log file '" + s.log_path + "' takes lines again; " + std::to_string(s.log_lost) +
+              " lines lost so far");
+    }
   }
 
   int RunningCount() const {
@@ -558,7 +603,7 @@ class Supervisor {
       if (s.log_fd >= 0) {
         std::string raw(line);
         raw += '\n';
-        WriteAll(s.log_fd, raw);
+        WriteLog(s, raw);
       }
     };
     char buf[8192];
@@ -612,6 +657,7 @@ class Supervisor {
   Clock::time_point stop_deadline_{};
   std::string stop_reason_;
   int result_ = kExitOk;
+  std::uint64_t log_lost_ = 0;
 };
 
 // Installs the handlers for the lifetime of one Supervise() call and restores the old ones.

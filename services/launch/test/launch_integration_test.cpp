@@ -502,6 +502,23 @@ TEST_F(LaunchIntegration, UnusableLogDirectoryExitsWithCode3) {
   EXPECT_FALSE(fs::exists(Path("ticker.pid")));  // nothing was started
 }
 
+// A full log disk truncated a service log without a word (issue 18, item 2): the log file here
+// is /dev/full, every write fails with ENOSPC.
+TEST_F(LaunchIntegration, FailingLogWriteIsReportedAndMakesTheExitCodeNonZero) {
+  const fs::path file = WriteLaunchFile(R"(services:
+  - name: a
+    command: [/bin/sh, -c, 'echo one; echo two']
+)");
+  fs::create_directories(Path("logs"));
+  fs::create_symlink("/dev/full", Path("logs/a.log"));
+  Start({file.string(), "--log-dir", Path("logs").string()});
+  EXPECT_EQ(WaitExit(), 5) << Err();
+  EXPECT_THAT(Err(), HasSubstr("log file '" + Path("logs").string() +
+                               "/a.log': write failed: No space left on device"));
+  EXPECT_THAT(Err(), HasSubstr("lines lost (write errors)"));
+  EXPECT_THAT(Out(), HasSubstr("[a] one\n"));  // the output itself is not lost
+}
+
 TEST_F(LaunchIntegration, ExampleEchoDescriptionRuns) {
   const std::string example = std::string(RAILTWIN_SOURCE_DIR) + "/deploy/example-echo.yaml";
   Start({example, "--dry-run"});

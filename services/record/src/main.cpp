@@ -7,6 +7,7 @@
 // time must increase; for MCAP in the same file, in order of arrival.
 #include <CLI/CLI.hpp>
 
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -21,6 +22,7 @@
 #include "mcap_sink.h"
 #include "railtwin/io/estimate_csv.h"
 #include "railtwin/io/run_csv.h"
+#include "railtwin/io/safe_output.h"
 #include "railtwin/runtime/log.h"
 #include "railtwin/runtime/pubsub.h"
 #include "railtwin/runtime/service.h"
@@ -46,6 +48,7 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
 struct Cli {
   std::string out;
   std::string estimates_out;
+  std::string format = "auto";
   std::vector<std::string> topics{"axle_state", "adhesion_estimate"};
   std::uint32_t vehicle_id = 0;
   std::uint64_t count = 0;
@@ -73,12 +76,15 @@ class Recorder {
         assembler_(rc::RowAssembler::Options{.axle_count = cli.axles, .split_restarts = true}),
         out_(Target(cli, cli.out)) {
     // KEEP_ALL reliable readers: nothing the writers deliver is overwritten before it is
-    // taken; the listener hands every sample to an inbox large enough for bursts.
+    // taken; the listener hands every sample to an inbox large enough for bursts, and waits
+    // when it is full (back-pressure: a KEEP_ALL writer such as railtwin-replay slows down;
+    // the recorder loses nothing at any CPU load).
     if (axle) {
       rt::Subscriber<msg::AxleState>::Options o;
       o.vehicle_id = vehicle_;
       o.inbox_capacity = 1u << 22;
       o.signal = ctx.signal();
+      o.block_when_full = true;  // lose nothing: the writers slow down instead
       axle_sub_.emplace(ctx.participant(), std::string(rt::topic::kAxleState),
                         rt::QosClass::kLockstep, o);
       // Replays in bulk (railtwin-replay --batch-rows) arrive as batches of rows, in order.
@@ -86,6 +92,7 @@ class Recorder {
       bo.vehicle_id = vehicle_;
       bo.inbox_capacity = 1u << 16;
       bo.signal = ctx.signal();
+      bo.block_when_full = true;  // lose nothing: the writers slow down instead
       batch_sub_.emplace(ctx.participant(), bo);
       run_path_ = out_;
     }
@@ -94,6 +101,7 @@ class Recorder {
       o.vehicle_id = vehicle_;
       o.inbox_capacity = 1u << 20;
       o.signal = ctx.signal();
+      o.block_when_full = true;  // lose nothing: the writers slow down instead
       est_sub_.emplace(ctx.participant(), std::string(rt::topic::kAdhesionEstimate),
                        rt::QosClass::kLockstep, o);
     }
@@ -108,17 +116,20 @@ class Recorder {
       run_path_ = est_path_ = out_;
       return;
     }
+    // Both CSV files are written in place (what is flushed survives a kill -9) through
+    // io::SafeOutputFile, which reports every failing write with the path and the cause; the
+    // recorder then stops with exit 1 instead of a summary of rows that are not in the file.
     if (estimates) {
       est_path_ = axle ? EstimatePath(cli, out_) : out_;
-      est_file_.open(est_path_, std::ios::out | std::ios::trunc);
-      if (!est_file_) throw std::runtime_error(est_path_ + ": cannot open for writing");
-      est_writer_.emplace(est_file_);
-      est_file_.flush();
+      // `--out s.csv --estimates-out s.csv` wrote both streams into one file.
+      if (axle) io::CheckOutputs({run_path_, est_path_}, {});
+      est_file_.emplace(est_path_, std::vector<std::string>{}, io::SafeOutputFile::Mode::kInPlace);
+      est_writer_.emplace(est_file_->stream());
+      est_file_->Flush();
     }
     if (axle) {
       // Opened now so that a missing directory fails before anything is received.
-      run_file_.open(run_path_, std::ios::out | std::ios::trunc);
-      if (!run_file_) throw std::runtime_error(run_path_ + ": cannot open for writing");
+      run_file_.emplace(run_path_, std::vector<std::string>{}, io::SafeOutputFile::Mode::kInPlace);
     }
   }
 
@@ -256,15 +267,14 @@ class Recorder {
   // of the one before.
   void StartSegment(const rc::RowAssembler::SegmentStart& start) {
     run_writer_.reset();
-    run_file_.flush();
-    run_file_.close();
+    run_file_->Commit();
+    run_file_.reset();
     const std::string previous = run_path_;
     run_path_ = rc::NextFreePath(cli_.out, [](const std::string& p) {
       std::error_code ec;
       return std::filesystem::exists(p, ec) && !ec;
     });
-    run_file_.open(run_path_, std::ios::out | std::ios::trunc);
-    if (!run_file_) throw std::runtime_error(run_path_ + ": cannot open for writing");
+    run_file_.emplace(run_path_, std::vector<std::string>{}, io::SafeOutputFile::Mode::kInPlace);
     segment_ = start.segment + 1;
     segment_previous_ = std::filesystem::path(previous).filename().string();
     LogRestart(start.restart, run_path_);
@@ -300,7 +310,7 @@ class Recorder {
           meta.Set("previous_segment", segment_previous_);
         }
       }
-      run_writer_.emplace(run_file_, layout, meta);
+      run_writer_.emplace(run_file_->stream(), layout, meta);
       ++run_files_;
     }
     return *run_writer_;
@@ -308,8 +318,8 @@ class Recorder {
 
   void FlushFiles() {
     if (mcap_) mcap_->Flush();
-    if (run_file_.is_open()) run_file_.flush();
-    if (est_file_.is_open()) est_file_.flush();
+    if (run_file_) run_file_->Flush();
+    if (est_file_) est_file_->Flush();
   }
 
   // Takes what the readers still deliver (samples acknowledged just before the stop), then
@@ -332,8 +342,8 @@ class Recorder {
       rt::LogWarn(run_path_ + ": no axle state received; file left empty");
     }
     FlushFiles();
-    run_file_.close();
-    est_file_.close();
+    if (run_file_) run_file_->Commit();
+    if (est_file_) est_file_->Commit();
     const auto [lost, overflowed] = LostAndOverflowed();
     std::printf(
         "record summary: samples=%llu rows=%llu axles=%zu estimates=%llu incomplete_rows=%llu "
@@ -394,7 +404,7 @@ class Recorder {
   std::optional<rt::Subscriber<msg::AdhesionEstimate>> est_sub_;
   std::string out_;  // --out, or the next free name
   std::string run_path_, est_path_;
-  std::ofstream run_file_, est_file_;
+  std::optional<io::SafeOutputFile> run_file_, est_file_;
   std::optional<io::RunWriter> run_writer_;
   std::optional<io::EstimateWriter> est_writer_;
   std::optional<rc::McapSink> mcap_;
@@ -423,6 +433,9 @@ int main(int argc, char** argv) {
                    "output: FILE.mcap (every recorded topic), else CSV: the run file "
                    "(axle_state), or the estimate file when only adhesion_estimate is recorded")
         ->required();
+    app.add_option("--format", cli.format,
+                   "auto (by the extension of --out, any case: .mcap is MCAP, else CSV), csv or "
+                   "mcap");
     app.add_option("--estimates-out", cli.estimates_out,
                    "estimate CSV when both topics are recorded (default OUT.estimates.csv)");
     app.add_option("--topics", cli.topics, "axle_state, adhesion_estimate (comma separated)")
@@ -444,7 +457,14 @@ int main(int argc, char** argv) {
                    "progress line period [s], 0 = none");
   };
   spec.run = [&](rt::ServiceContext& ctx) -> int {
-    const bool mcap = EndsWith(cli.out, ".mcap");
+    // `--out REC.MCAP` wrote CSV: the extension is compared without case, and --format says
+    // it outright.
+    std::string ext = std::filesystem::path(cli.out).extension().string();
+    for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    if (cli.format != "auto" && cli.format != "csv" && cli.format != "mcap") {
+      throw std::invalid_argument("--format: '" + cli.format + "' is not auto, csv or mcap");
+    }
+    const bool mcap = cli.format == "mcap" || (cli.format == "auto" && ext == ".mcap");
     if (mcap && !cli.estimates_out.empty()) {
       throw std::invalid_argument("--estimates-out: an MCAP recording holds every topic in --out");
     }

@@ -2,10 +2,12 @@
 
 #include "railtwin/mcap/cdr.h"
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <stdexcept>
+#include <string_view>
 
 namespace railtwin::replay {
 
@@ -78,7 +80,17 @@ Pacer::Clock::time_point Pacer::Due(double t_s) const {
 }
 
 bool IsMcapPath(const std::string& path) {
-  return path.size() >= 5 && path.compare(path.size() - 5, 5, ".mcap") == 0;
+  // By the content, not the name: `UP.MCAP` or a recording without extension was read as CSV.
+  std::ifstream in(path, std::ios::binary);
+  char magic[sizeof(kMcapMagic) - 1] = {};
+  if (in.read(magic, sizeof(magic))) {
+    return std::string_view(magic, sizeof(magic)) ==
+           std::string_view(kMcapMagic, sizeof(kMcapMagic) - 1);
+  }
+  // Unreadable or shorter than the magic: the name decides which reader reports the error.
+  std::string ext = path.size() >= 5 ? path.substr(path.size() - 5) : std::string();
+  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return ext == ".mcap";
 }
 
 namespace {
@@ -103,6 +115,35 @@ class CsvRunSource : public RunSource {
   std::ifstream in_;
   io::RunReader reader_;
 };
+
+// What a CSV row must satisfy, a recorded sample too: a NaN wheel speed was dropped without a
+// word from an MCAP while the same value in a CSV is an error; the axle index within the run
+// format's limit; one vehicle per recording (vehicle 7 was merged into vehicle 1).
+void CheckState(const msg::AxleState& s, std::uint32_t& vehicle_id) {
+  if (s.axle_index() == 0) throw std::invalid_argument("axle_index 0");
+  if (s.axle_index() > io::kMaxAxles) {
+    throw std::invalid_argument("axle_index " + std::to_string(s.axle_index()) + " outside [1, " +
+                                std::to_string(io::kMaxAxles) + "] (the run format's axle limit)");
+  }
+  if (vehicle_id == 0) vehicle_id = s.vehicle_id();
+  if (s.vehicle_id() != vehicle_id) {
+    throw std::invalid_argument("vehicle_id " + std::to_string(s.vehicle_id()) +
+                                " in a recording of vehicle " + std::to_string(vehicle_id) +
+                                " (one vehicle per replay)");
+  }
+  const auto finite = [&](const char* field, double v) {
+    if (!std::isfinite(v)) {
+      throw std::invalid_argument("axle " + std::to_string(s.axle_index()) + " " + field + " = " +
+                                  io::FormatNumber(v) + (std::isnan(v) ? "nan" : "") +
+                                  " is not a finite number");
+    }
+  };
+  finite("time_s", s.time_s());
+  finite("wheel_speed_radps", s.wheel_speed_radps());
+  finite("torque_Nm", s.torque_Nm());
+  if (s.has_rotor_speed()) finite("rotor_speed_radps", s.rotor_speed_radps());
+  if (s.has_reference_speed()) finite("reference_speed_mps", s.reference_speed_mps());
+}
 
 mcap::Reader::Options ReaderOptions(io::ReadOptions o) {
   mcap::Reader::Options r;
@@ -162,14 +203,12 @@ bool McapRunSource::Fill() {
     try {
       if (is_state) {
         mcap::DecodeCdr(m.data, state_);
-        if (state_.axle_index() == 0) throw std::invalid_argument("axle_index 0");
+        CheckState(state_, vehicle_id_);
         states_.push_back(state_);
         ++samples_;
       } else {
         mcap::DecodeCdr(m.data, batch_);
-        for (const auto& s : batch_.states()) {
-          if (s.axle_index() == 0) throw std::invalid_argument("axle_index 0 in a batch");
-        }
+        for (const auto& s : batch_.states()) CheckState(s, vehicle_id_);
         states_.insert(states_.end(), batch_.states().begin(), batch_.states().end());
         samples_ += batch_.states().size();
       }

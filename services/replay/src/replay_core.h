@@ -73,7 +73,10 @@ class Pacer {
   Clock::time_point start_;
 };
 
-/// True if `path` names an MCAP file (extension .mcap).
+/// The first bytes of every MCAP file.
+inline constexpr char kMcapMagic[] = "\x89MCAP0\r\n";
+/// True if the file `path` starts with the MCAP magic (kMcapMagic); when it cannot be read or is
+/// shorter, if its name ends in .mcap in any case (so that the MCAP reader reports the error).
 bool IsMcapPath(const std::string& path);
 
 /// Rows of a run, in time order, whatever the file format.
@@ -127,6 +130,7 @@ class McapRunSource : public RunSource {
   bool ended_ = false;
   std::size_t rows_ = 0, bad_ = 0;
   std::uint64_t samples_ = 0, other_ = 0;
+  std::uint32_t vehicle_id_ = 0;  // of the first sample; every other must match
   std::vector<std::string> messages_;
   msg::AxleState state_;
   msg::AxleStateBatch batch_;

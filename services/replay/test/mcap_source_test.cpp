@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -170,6 +171,79 @@ TEST_F(McapSource, APayloadThatIsNotCdrIsAnErrorWithItsOffsetOrSkipped) {
   EXPECT_EQ(incomplete, 1u);  // row 2 lacks axle 2, as a CSV recording would
   EXPECT_EQ(src.bad_rows(), 1u);
   ASSERT_EQ(src.messages().size(), 1u);
+}
+
+// A recording whose k-th axle-2 sample is `bad` (written with the plain MCAP writer, one chunk per
+// message, under a name without the .mcap extension).
+std::string WriteWithBadSample(const std::filesystem::path& path, const msg::AxleState& bad) {
+  mcap::Writer::Options o;
+  o.chunk_size_bytes = 64;
+  mcap::Writer w(path.string(), o);
+  const auto sc =
+      w.AddSchema("railtwin::msg::AxleState", "omgidl", std::string(mcap::RailtwinIdl()));
+  const auto c = w.AddChannel(sc, "railtwin/axle_state", "cdr");
+  std::vector<std::uint8_t> buf;
+  for (int k = 0; k < 4; ++k) {
+    for (std::uint16_t a = 1; a <= 2; ++a) {
+      mcap::EncodeCdr(k == 2 && a == 2 ? bad : State(a, 0.001 * k, k), buf);
+      w.Write(c, 0, 1, 1, buf);
+    }
+  }
+  w.Close();
+  return path.string();
+}
+
+std::string ErrorOfReplay(const std::string& path) {
+  try {
+    McapRunSource src(path, {});
+    io::RunSample row;
+    while (src.Next(row)) {
+    }
+  } catch (const mcap::FormatError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A NaN wheel speed in an MCAP was dropped silently (an error in a CSV), and vehicle 7 was merged
+// into vehicle 1 (issue 18, item 4).
+TEST_F(McapSource, ANonFiniteValueOrAnotherVehicleIsAnErrorLikeInACsv) {
+  msg::AxleState nan = State(2, 0.002, 2);
+  nan.wheel_speed_radps(std::nan(""));
+  const std::string e1 = ErrorOfReplay(WriteWithBadSample(dir_ / "nan.mcap", nan));
+  EXPECT_NE(e1.find("axle 2 wheel_speed_radps = nan is not a finite number"), std::string::npos)
+      << e1;
+  msg::AxleState other = State(2, 0.002, 2);
+  other.vehicle_id(7);
+  const std::string e2 = ErrorOfReplay(WriteWithBadSample(dir_ / "v7.mcap", other));
+  EXPECT_NE(e2.find("vehicle_id 7 in a recording of vehicle 1"), std::string::npos) << e2;
+  msg::AxleState far = State(70, 0.002, 2);
+  const std::string e3 = ErrorOfReplay(WriteWithBadSample(dir_ / "a70.mcap", far));
+  EXPECT_NE(e3.find("axle_index 70 outside [1, 64]"), std::string::npos) << e3;
+  // With skip_bad each is a counted, reported sample.
+  McapRunSource src((dir_ / "nan.mcap").string(), {.skip_bad = true});
+  io::RunSample row;
+  while (src.Next(row)) {
+  }
+  EXPECT_EQ(src.bad_rows(), 1u);
+}
+
+// `UP.MCAP` or a recording without extension was parsed as CSV (issue 18, item 9).
+TEST_F(McapSource, TheFormatIsTheMagicNotTheName) {
+  {
+    record::McapSink sink(Path("UP.MCAP"), {});
+    Write(sink);
+    sink.Close();
+  }
+  std::filesystem::copy_file(Path("UP.MCAP"), Path("recording"));
+  EXPECT_TRUE(IsMcapPath(Path("UP.MCAP")));
+  EXPECT_TRUE(IsMcapPath(Path("recording")));
+  const auto src = OpenRunSource(Path("recording"), {});
+  ExpectRows(*src, 6);
+  std::ofstream(Path("run.mcap")) << "time_s,axle1_speed_radps,axle1_torque_Nm\n";
+  EXPECT_FALSE(IsMcapPath(Path("run.mcap")));  // a CSV named .mcap is read as the CSV it is
+  EXPECT_TRUE(IsMcapPath(Path("missing.MCAP")));
+  EXPECT_FALSE(IsMcapPath(Path("missing.csv")));
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include <map>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "railtwin/runtime/participant.h"
 #include "railtwin/runtime/qos.h"
@@ -21,6 +22,8 @@
 namespace railtwin::runtime::detail {
 
 namespace dds = eprosima::fastdds::dds;
+
+class ReaderHandle;
 
 class ParticipantImpl {
  public:
@@ -32,6 +35,11 @@ class ParticipantImpl {
   dds::DataWriterQos WriterQos(QosClass qos) const;
   dds::DataReaderQos ReaderQos(QosClass qos) const;
 
+  // Live readers, for Participant::ReaderIntegrityTotals (registered by ReaderHandle).
+  void AddReader(ReaderHandle* r);
+  void RemoveReader(ReaderHandle* r);
+  std::vector<ReaderIntegrity> ReaderTotals();
+
   ParticipantConfig config;
   dds::DomainParticipant* participant = nullptr;
   dds::Publisher* publisher = nullptr;
@@ -40,6 +48,8 @@ class ParticipantImpl {
  private:
   std::mutex mutex_;
   std::map<std::string, dds::Topic*> topics_;
+  std::mutex readers_mutex_;
+  std::vector<ReaderHandle*> readers_;
 };
 
 QosSummary Summarize(const dds::DataWriterQos& qos);

@@ -348,6 +348,10 @@ Participant::Participant(const ParticipantConfig& config)
 
 Participant::~Participant() = default;
 
+std::vector<ReaderIntegrity> Participant::ReaderIntegrityTotals() const {
+  return impl_->ReaderTotals();
+}
+
 const ParticipantConfig& Participant::config() const { return impl_->config; }
 
 }  // namespace railtwin::runtime

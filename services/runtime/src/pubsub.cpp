@@ -4,9 +4,12 @@
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <condition_variable>
+#include <map>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 
 #include "dds_impl.h"
@@ -111,16 +114,72 @@ class ReaderHandle : public dds::DataReaderListener {
         owner_->subscriber->create_datareader(topic, SizedFor(owner_->ReaderQos(qos), type), this);
     if (reader_ == nullptr)
       throw std::runtime_error("DDS reader could not be created: " + topic_name_);
+    owner_->AddReader(this);
   }
   // Called by the derived destructor before its members go: no callback runs after this.
   void Close() {
-    if (reader_ != nullptr) owner_->subscriber->delete_datareader(reader_);
+    if (reader_ != nullptr) {
+      owner_->RemoveReader(this);
+      owner_->subscriber->delete_datareader(reader_);
+    }
     reader_ = nullptr;
   }
+
+  // The rule for one instance (key) and its writers (docs/topics.md, "One writer per
+  // instance"): the writer of an instance's first sample owns it while it keeps writing; a
+  // sample of another writer within kOwnerQuiet of the owner's last one is a rival sample
+  // (counted; dropped unless deliver_rivals), after kOwnerQuiet of silence the new writer takes
+  // over (a restarted source). Within the owner's stream a sequence_number that jumps ahead
+  // counts the samples missing as gaps; one that goes back is a restart, not a gap.
+  // Returns false for a rival sample.
+  bool Admit(const dds::SampleInfo& info, std::optional<std::uint64_t> seq) {
+    const auto now = std::chrono::steady_clock::now();
+    std::lock_guard lock(owners_mutex_);
+    auto [it, first] = owners_.try_emplace(info.instance_handle);
+    Owner& o = it->second;
+    if (!first && !(o.writer == info.publication_handle)) {
+      if (now - o.last_seen < kOwnerQuiet) {
+        rival_.fetch_add(1, std::memory_order_relaxed);
+        return false;
+      }
+      first = true;  // handover
+    }
+    if (first) {
+      o.writer = info.publication_handle;
+      o.next_seq.reset();
+    }
+    o.last_seen = now;
+    if (seq) {
+      if (o.next_seq && *seq > *o.next_seq) {
+        gaps_.fetch_add(*seq - *o.next_seq, std::memory_order_relaxed);
+      }
+      o.next_seq = *seq + 1;
+    }
+    return true;
+  }
+
+  // Shorter than a restart by the launcher (backoff 0.5 s + start-up), longer than the period
+  // of every stream that can have a rival (20 Hz estimates, 1 kHz axle states).
+  static constexpr std::chrono::milliseconds kOwnerQuiet{500};
+  struct Owner {
+    dds::InstanceHandle_t writer;
+    std::chrono::steady_clock::time_point last_seen{};
+    std::optional<std::uint64_t> next_seq;
+  };
+  std::mutex owners_mutex_;
+  std::map<dds::InstanceHandle_t, Owner> owners_;
 
   void on_subscription_matched(dds::DataReader*,
                                const dds::SubscriptionMatchedStatus& status) override {
     matched_.Set(status.current_count);
+    if (status.current_count_change < 0) {
+      // A writer that went away (deleted, or its lease expired) owns nothing any more: its
+      // successor takes over at once, not after kOwnerQuiet.
+      std::lock_guard lock(owners_mutex_);
+      for (auto it = owners_.begin(); it != owners_.end();) {
+        it = it->second.writer == status.last_publication_handle ? owners_.erase(it) : ++it;
+      }
+    }
   }
   void on_sample_lost(dds::DataReader*, const dds::SampleLostStatus& status) override {
     lost_.store(static_cast<std::uint64_t>(status.total_count), std::memory_order_relaxed);
@@ -139,7 +198,35 @@ class ReaderHandle : public dds::DataReaderListener {
   std::atomic<std::uint64_t> rejected_{0};
   std::atomic<std::uint64_t> lost_{0};
   std::atomic<std::uint64_t> deadline_missed_{0};
+  std::atomic<std::uint64_t> gaps_{0};
+  std::atomic<std::uint64_t> rival_{0};
 };
+
+}  // namespace detail
+
+void detail::ParticipantImpl::AddReader(ReaderHandle* r) {
+  std::lock_guard lock(readers_mutex_);
+  readers_.push_back(r);
+}
+void detail::ParticipantImpl::RemoveReader(ReaderHandle* r) {
+  std::lock_guard lock(readers_mutex_);
+  readers_.erase(std::remove(readers_.begin(), readers_.end(), r), readers_.end());
+}
+std::vector<ReaderIntegrity> detail::ParticipantImpl::ReaderTotals() {
+  std::lock_guard lock(readers_mutex_);
+  std::map<std::string, ReaderIntegrity> by_topic;
+  for (const ReaderHandle* r : readers_) {
+    ReaderIntegrity& t = by_topic[r->topic_name_];
+    t.topic = r->topic_name_;
+    t.sequence_gaps += r->gaps_.load(std::memory_order_relaxed);
+    t.rival_samples += r->rival_.load(std::memory_order_relaxed);
+  }
+  std::vector<ReaderIntegrity> out;
+  for (auto& [name, t] : by_topic) out.push_back(std::move(t));
+  return out;
+}
+
+namespace detail {
 
 namespace {
 
@@ -162,6 +249,9 @@ class TypedReader final : public ReaderHandle {
     dds::SampleInfo info;
     while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
+      std::optional<std::uint64_t> seq;
+      if constexpr (requires { sample.sequence_number(); }) seq = sample.sequence_number();
+      if (!Admit(info, seq) && !options_.deliver_rivals) continue;
       received_.fetch_add(1, std::memory_order_relaxed);
       if ((options_.vehicle_id && sample.vehicle_id() != *options_.vehicle_id) ||
           (options_.validator && !options_.validator(sample))) {
@@ -264,13 +354,17 @@ Subscriber<T>::Subscriber(Participant& participant, Options options)
 template <class T>
 Subscriber<T>::Subscriber(Participant& participant, const std::string& topic, QosClass qos,
                           Options options)
-    : inbox_(std::make_shared<Inbox<T>>(options.inbox_capacity, options.signal)) {
+    : inbox_(std::make_shared<Inbox<T>>(options.inbox_capacity, options.signal,
+                                        options.block_when_full)) {
   handle_ = std::make_unique<detail::TypedReader<T>>(
       participant.impl(), topic, detail::MakeType<T>(), qos, std::move(options), inbox_);
 }
 
 template <class T>
-Subscriber<T>::~Subscriber() = default;
+Subscriber<T>::~Subscriber() {
+  // A listener waiting for room (block_when_full) must not hold up the reader's deletion.
+  if (inbox_) inbox_->Close();
+}
 template <class T>
 Subscriber<T>::Subscriber(Subscriber&&) noexcept = default;
 template <class T>
@@ -292,6 +386,8 @@ SubscriberStats Subscriber<T>::stats() const {
   s.overflowed = inbox_->overflowed();
   s.lost = handle_->lost_.load(std::memory_order_relaxed);
   s.deadline_missed = handle_->deadline_missed_.load(std::memory_order_relaxed);
+  s.sequence_gaps = handle_->gaps_.load(std::memory_order_relaxed);
+  s.rival_samples = handle_->rival_.load(std::memory_order_relaxed);
   return s;
 }
 template <class T>

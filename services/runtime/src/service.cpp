@@ -7,11 +7,14 @@
 #include <CLI/CLI.hpp>
 #include <condition_variable>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <thread>
 #include <vector>
 
+#include "railtwin/config/yaml_load.h"
+#include "railtwin/runtime/burst_log.h"
 #include "railtwin/runtime/log.h"
 #include "railtwin/runtime/participant.h"
 #include "railtwin/runtime/pubsub.h"
@@ -155,12 +158,44 @@ class HeartbeatThread {
     hb.samples_published(c.published.load());
     hb.deadline_misses(c.deadline_misses.load());
     hb.detail(detail);
+    std::uint64_t gaps = 0, rivals = 0;
+    for (const auto& t : ctx_.participant().ReaderIntegrityTotals()) {
+      gaps += t.sequence_gaps;
+      rivals += t.rival_samples;
+      LogBursts(t);
+    }
+    hb.sequence_gaps(gaps);
+    hb.rival_samples(rivals);
     pub_.Write(hb);
+  }
+
+  // Once per burst and topic: the first gap or rival sample after a quiet period, and the end of
+  // the burst with its count (BurstLog), so that 10 000 a second give two lines, not 10 000.
+  void LogBursts(const ReaderIntegrity& t) {
+    const auto now = Clock::now();
+    auto& logs = bursts_[t.topic];
+    if (const auto l = logs.gaps.Update(t.sequence_gaps, now)) {
+      LogWarn(t.topic + ": " + std::to_string(l->in_burst) + " samples missing from writers' " +
+              "sequence numbers" + (l->kind == BurstLog::Kind::kStart ? "" : " in that burst") +
+              " (" + std::to_string(l->total) + " since the start)");
+    }
+    if (const auto l = logs.rivals.Update(t.rival_samples, now)) {
+      LogWarn(t.topic + ": " + std::to_string(l->in_burst) +
+              (l->kind == BurstLog::Kind::kStart
+                   ? " samples of a rival writer (a second writer of an instance whose writer is "
+                     "alive: two sources for one vehicle?), dropped"
+                   : " rival samples in that burst, dropped") +
+              " (" + std::to_string(l->total) + " since the start)");
+    }
   }
 
   Context& ctx_;
   double period_s_;
   Publisher<msg::Heartbeat> pub_;
+  struct Bursts {
+    BurstLog gaps, rivals;
+  };
+  std::map<std::string, Bursts> bursts_;
   Clock::time_point start_;
   std::uint64_t seq_ = 0;
   std::mutex mutex_;
@@ -251,7 +286,8 @@ int RunService(int argc, char** argv, const ServiceSpec& spec) {
 
   YAML::Node doc;
   try {
-    if (!o.config_file.empty()) doc = YAML::LoadFile(o.config_file);
+    // Duplicate keys, directories and oversized files are errors (config::LoadYamlFile).
+    if (!o.config_file.empty()) doc = config::LoadYamlFile(o.config_file);
     auto given = [&](const char* opt) { return app.get_option(opt)->count() > 0; };
     if (!given("--domain")) FromYaml(doc, "domain_id", o.domain_id);
     if (!given("--transport")) FromYaml(doc, "transport", o.transport);

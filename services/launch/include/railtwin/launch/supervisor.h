@@ -24,6 +24,7 @@ enum ExitCode : int {
   kExitServiceFailed = 1,  ///< a required (or exit_ends_run) service failed for good
   kExitUsage = 2,          ///< bad command line or launch description; nothing was started
   kExitSystem = 3,         ///< the launcher itself failed (pipe, fork, log directory)
+  kExitLogLost = 5,        ///< the run was clean but lines did not reach a --log-dir file
 };
 
 /// Run settings that do not come from the launch file.

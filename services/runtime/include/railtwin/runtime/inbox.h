@@ -51,14 +51,19 @@ class Signal {
   std::uint64_t generation_ = 0;
 };
 
-// Bounded FIFO. When full, the oldest sample is dropped and counted in overflowed().
+// Bounded FIFO. When full, the oldest sample is dropped and counted in overflowed(); or, with
+// block_when_full, Push() waits until the consumer has taken some (back-pressure: the DDS reader
+// stops taking, its KEEP_ALL history fills, the reliable writer blocks and slows down instead of
+// anything being lost; a recorder's rule). Close() ends such waits (the sample is then dropped
+// and counted), so that a reader can be deleted while its listener waits.
 // Its Signal is notified only on the empty -> non-empty transition, so a predicate waiting on
 // the signal must take (drain) what it has seen before waiting again, as all railtwin code does.
 template <class T>
 class Inbox {
  public:
-  explicit Inbox(std::size_t capacity, std::shared_ptr<Signal> signal = nullptr)
-      : capacity_(capacity), signal_(std::move(signal)) {
+  explicit Inbox(std::size_t capacity, std::shared_ptr<Signal> signal = nullptr,
+                 bool block_when_full = false)
+      : capacity_(capacity), signal_(std::move(signal)), block_(block_when_full) {
     if (capacity == 0) throw std::invalid_argument("Inbox capacity: must be > 0, got 0");
   }
 
@@ -67,8 +72,12 @@ class Inbox {
   void Push(T sample) {
     bool was_empty = false;
     {
-      std::lock_guard lock(mutex_);
-      if (queue_.size() == capacity_) {
+      std::unique_lock lock(mutex_);
+      if (block_ && queue_.size() >= capacity_) {
+        ++blocked_;
+        not_full_.wait(lock, [&] { return queue_.size() < capacity_ || closed_; });
+      }
+      if (queue_.size() >= capacity_) {
         queue_.pop_front();
         ++overflowed_;
       }
@@ -86,7 +95,22 @@ class Inbox {
     if (queue_.empty()) return std::nullopt;
     T out = std::move(queue_.front());
     queue_.pop_front();
+    not_full_.notify_all();
     return out;
+  }
+
+  // Releases a Push() waiting with block_when_full, now and from now on.
+  void Close() {
+    {
+      std::lock_guard lock(mutex_);
+      closed_ = true;
+    }
+    not_full_.notify_all();
+  }
+  // Times Push() had to wait for room (block_when_full).
+  std::uint64_t blocked() const {
+    std::lock_guard lock(mutex_);
+    return blocked_;
   }
 
   // Waits up to `timeout` for a sample.
@@ -95,6 +119,7 @@ class Inbox {
     if (!cv_.wait_for(lock, timeout, [&] { return !queue_.empty(); })) return std::nullopt;
     T out = std::move(queue_.front());
     queue_.pop_front();
+    not_full_.notify_all();
     return out;
   }
 
@@ -103,6 +128,7 @@ class Inbox {
     std::vector<T> out(std::make_move_iterator(queue_.begin()),
                        std::make_move_iterator(queue_.end()));
     queue_.clear();
+    not_full_.notify_all();
     return out;
   }
 
@@ -120,8 +146,12 @@ class Inbox {
   std::shared_ptr<Signal> signal_;
   mutable std::mutex mutex_;
   std::condition_variable cv_;
+  std::condition_variable not_full_;
   std::deque<T> queue_;
   std::uint64_t overflowed_ = 0;
+  std::uint64_t blocked_ = 0;
+  bool block_ = false;
+  bool closed_ = false;
 };
 
 }  // namespace railtwin::runtime

@@ -66,6 +66,15 @@ inline bool PortOfDomain(int port, int domain_id) {
 // subscribers created from it keep the underlying participant alive, so destruction order of
 // railtwin objects does not matter; all DDS entities are deleted when the last one goes.
 // Throws std::invalid_argument on an invalid config and std::runtime_error when DDS fails.
+// What the readers of a participant saw of their writers, per topic (no-silent-loss rule,
+// docs/topics.md "One writer per instance"): samples missing from a writer's sequence_number,
+// and samples of a second writer for an instance another writer is still writing.
+struct ReaderIntegrity {
+  std::string topic;
+  std::uint64_t sequence_gaps = 0;  // samples missing, summed over the topic's readers
+  std::uint64_t rival_samples = 0;  // samples of a rival writer
+};
+
 class Participant {
  public:
   explicit Participant(const ParticipantConfig& config);
@@ -75,6 +84,9 @@ class Participant {
 
   const ParticipantConfig& config() const;
   int domain_id() const { return config().domain_id; }
+
+  // Totals of the participant's live readers, one entry per topic with a reader.
+  std::vector<ReaderIntegrity> ReaderIntegrityTotals() const;
 
   // Internal handle used by Publisher/Subscriber.
   const std::shared_ptr<detail::ParticipantImpl>& impl() const { return impl_; }

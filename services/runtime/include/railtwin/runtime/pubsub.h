@@ -62,6 +62,9 @@ struct SubscriberStats {
   std::uint64_t overflowed = 0;       // dropped because the inbox was full (oldest first)
   std::uint64_t lost = 0;             // reported lost by DDS
   std::uint64_t deadline_missed = 0;  // requested deadline missed (if the profile sets one)
+  // No-silent-loss rule (docs/topics.md, "One writer per instance"):
+  std::uint64_t sequence_gaps = 0;  // samples missing from a writer's sequence_number
+  std::uint64_t rival_samples = 0;  // samples of a second writer of a live instance
 };
 
 // Subscribes to one topic. Samples that pass the filter and validator are queued in a
@@ -75,6 +78,13 @@ class Subscriber {
     std::function<bool(const T&)> validator;  // reject when it returns false
     std::size_t inbox_capacity = 1u << 16;    // samples
     std::shared_ptr<Signal> signal;           // notified on every accepted sample
+    // Rival samples (another writer of an instance whose writer is alive) are counted and
+    // dropped: a reader never merges two sources. True: counted and delivered (monitor).
+    bool deliver_rivals = false;
+    // Back-pressure instead of loss when the inbox is full (Inbox block_when_full): with a
+    // KEEP_ALL reader, the reliable writers slow down. For a consumer that does nothing but
+    // drain (a recorder): the listener thread waits, and with it the participant's reception.
+    bool block_when_full = false;
   };
 
   explicit Subscriber(Participant& participant, Options options = {});

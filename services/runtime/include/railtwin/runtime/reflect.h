@@ -93,7 +93,7 @@ template <MessageOf<msg::Heartbeat> M, class V>
 void VisitFields(M& m, V&& v) {
   RT_F(vehicle_id); RT_F(service); RT_F(sequence_number); RT_F(state); RT_F(uptime_s);
   RT_F(period_s); RT_F(samples_received); RT_F(samples_rejected); RT_F(samples_published);
-  RT_F(deadline_misses); RT_F(detail);
+  RT_F(deadline_misses); RT_F(detail); RT_F(sequence_gaps); RT_F(rival_samples);
 }
 #undef RT_F
 // clang-format on
