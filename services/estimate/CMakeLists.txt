@@ -18,3 +18,8 @@ if(TARGET railtwin_estimate_test)
   target_include_directories(railtwin_estimate_test PRIVATE
     ${CMAKE_CURRENT_SOURCE_DIR}/../../twin/estimator/test)
 endif()
+if(TARGET railtwin_estimate_test)
+  target_compile_definitions(railtwin_estimate_test PRIVATE
+    RAILTWIN_ESTIMATE_EXE="$<TARGET_FILE:railtwin_estimate>")
+  add_dependencies(railtwin_estimate_test railtwin_estimate)
+endif()

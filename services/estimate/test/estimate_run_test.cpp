@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -293,6 +294,24 @@ TEST(EstimateRun, TrainMassLighterThanTheVehicleNamesFieldValueAndRange) {
   }
   fs::remove_all(dir);
 }
+
+#ifdef RAILTWIN_ESTIMATE_EXE
+// `--every 0` printed a range with a 310-digit bound (issue 18, item 9).
+TEST(EstimateExe, EveryOutsideItsRangeGivesASaneMessage) {
+  const fs::path dir = TempDir();
+  for (const std::string v : {"0", "-1", "1e9", "x"}) {
+    const std::string cmd = std::string(RAILTWIN_ESTIMATE_EXE) + " run.csv --out est.csv --every " +
+                            v + " 2> " + (dir / "err").string();
+    const int raw = std::system(cmd.c_str());
+    EXPECT_NE(raw, 0) << v;
+    const std::string err = Slurp(dir / "err");
+    EXPECT_NE(err.find("--every"), std::string::npos) << err;
+    EXPECT_LT(err.size(), 300u) << err;
+    EXPECT_EQ(err.find("1.79769"), std::string::npos) << err;
+  }
+  fs::remove_all(dir);
+}
+#endif
 
 }  // namespace
 }  // namespace railtwin::estimate

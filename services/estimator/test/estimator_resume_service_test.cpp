@@ -310,5 +310,22 @@ TEST(EstimatorResumeService, RejectedAxleStatesAreLoggedOncePerBurstWithTheirCou
   EXPECT_EQ(lines, 1u) << log;
 }
 
+// A repeated key in a service configuration was accepted, the first value winning (issue 18,
+// item 6): now a configuration error (exit 2) naming both lines, before DDS starts.
+TEST(EstimatorResumeService, DuplicateConfigurationKeyIsAConfigurationError) {
+  dds_test::TempDir dir;
+  const std::string config = dir.File("estimator.yaml");
+  std::ofstream(config) << "publish_period_s: 0.05\naxle_count: 4\npublish_period_s: 5\n";
+  rt::ChildProcess::Options po;
+  po.stderr_path = dir.File("err");
+  po.stdout_path = dir.File("out");
+  rt::ChildProcess proc({RAILTWIN_ESTIMATOR_EXE, "--domain", "177", "--config", config}, po);
+  EXPECT_EQ(proc.Wait(20s).value_or(-1), 2);
+  const std::string err = rt::ReadTextFile(po.stderr_path);
+  EXPECT_NE(err.find(config + ":3: duplicate key 'publish_period_s' (first at line 1)"),
+            std::string::npos)
+      << err;
+}
+
 }  // namespace
 }  // namespace railtwin

@@ -118,6 +118,19 @@ TEST(LaunchDescription, BadRestartPolicyNamesFileLineKeyAndValue) {
   EXPECT_THAT(e, HasSubstr("'sometimes'"));
 }
 
+// `restart: never` then `restart: always` gave never (issue 18, item 6).
+TEST(LaunchDescription, DuplicateKeyIsAnErrorNamingBothLines) {
+  const std::string e = ErrorOf(R"(services:
+  - name: a
+    command: [sh]
+    restart: never
+    restart: always
+)");
+  EXPECT_THAT(e,
+              HasSubstr("/tmp/launch-test/demo.yaml:5: duplicate key 'restart' (first at line 4)"));
+  EXPECT_THAT(ErrorOf(kMinimal, {"services.a.env={X: 1, X: 2}"}), HasSubstr("duplicate key 'X'"));
+}
+
 TEST(LaunchDescription, UnknownKeyIsReportedWithItsLine) {
   const std::string e = ErrorOf(R"(services:
   - name: a
