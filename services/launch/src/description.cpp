@@ -649,7 +649,7 @@ LaunchDescription LoadDescription(const std::string& path, const LoadOptions& op
   try {
     text = config::ReadYamlFileText(path);
   } catch (const std::invalid_argument& e) {
-    throw DescriptionError(std::string(e.what()) + " (the launch file)");
+    throw DescriptionError(path + ": cannot read the launch file (" + e.what() + ")");
   }
   return ParseDescription(text, path, options);
 }
