@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
 #include <vector>
 
 #include "railtwin/config/yaml_load.h"
@@ -31,6 +33,13 @@ using Truth = std::vector<std::pair<double, double>>;
 Truth ReadTruthFile(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open truth file");
+  // Bounded like a run (a file without newlines must not be read whole into one line).
+  constexpr std::uintmax_t kMaxTruthBytes = std::uintmax_t{256} << 20;
+  std::error_code size_ec;
+  if (const auto size = fs::file_size(path, size_ec); !size_ec && size > kMaxTruthBytes) {
+    throw std::runtime_error(path + ": truth file of " + std::to_string(size) +
+                             " bytes, more than the 256 MiB accepted");
+  }
   std::string line;
   int t_col = -1, m_col = -1;
   Truth truth;

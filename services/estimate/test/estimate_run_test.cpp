@@ -295,6 +295,30 @@ TEST(EstimateRun, TrainMassLighterThanTheVehicleNamesFieldValueAndRange) {
   fs::remove_all(dir);
 }
 
+// A truth file of NUL bytes would be read whole into one line: bounded by its size (a sparse
+// file here, no disk used).
+TEST(EstimateRun, OversizedTruthFileIsRefusedByItsSize) {
+  const fs::path dir = TempDir();
+  WriteRun(dir / "run.csv", true);
+  { std::ofstream(dir / "truth.csv"); }
+  fs::resize_file(dir / "truth.csv", std::uintmax_t{300} << 20);
+  EstimateOptions opt;
+  opt.run_path = (dir / "run.csv").string();
+  opt.out_path = (dir / "est.csv").string();
+  opt.truth_path = (dir / "truth.csv").string();
+  opt.progress = false;
+  std::ostringstream log;
+  try {
+    RunEstimate(opt, log);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("more than the 256 MiB accepted"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(opt.out_path));
+  fs::remove_all(dir);
+}
+
 #ifdef RAILTWIN_ESTIMATE_EXE
 // `--every 0` printed a range with a 310-digit bound (issue 18, item 9).
 TEST(EstimateExe, EveryOutsideItsRangeGivesASaneMessage) {
