@@ -315,6 +315,47 @@ TEST_F(DdsTest, MonitorReportsSequenceGapsPerInstance) {
   ExpectNoShmLeftovers(domain);
 }
 
+// Two writers of one instance (two controllers commanding vehicle 1 axle 1, as two estimators
+// for one vehicle in issue 18 item 10): the monitor shows both streams and says that a rival
+// writer is there, with the count.
+TEST_F(DdsTest, MonitorShowsAndReportsARivalWriter) {
+  const int domain = 178;
+  {
+    rt::Participant p(Config(domain));
+    rt::Publisher<msg::TorqueCommand> owner(p);
+    rt::Publisher<msg::TorqueCommand> rival(p);
+    const std::string err = tmp_.File("monitor.err");
+    rt::ChildProcess monitor(
+        Args({RAILTWIN_MONITOR, "railtwin/torque_command"},
+             Args(CommonArgs(domain), {"--format", "csv", "--count", "10", "--timeout", "10"})),
+        {.env = {}, .stdout_path = tmp_.File("monitor.csv"), .stderr_path = err});
+    ASSERT_TRUE(owner.WaitForMatch(1, 10s));
+    ASSERT_TRUE(rival.WaitForMatch(1, 10s));
+    for (std::uint64_t seq = 0; seq < 5; ++seq) {
+      msg::TorqueCommand c;
+      c.vehicle_id(1);
+      c.axle_index(1);
+      c.sequence_number(seq);
+      c.torque_Nm(1000.0);
+      ASSERT_TRUE(owner.Write(c));
+      c.torque_Nm(-1000.0);  // same key and sequence, another value
+      ASSERT_TRUE(rival.Write(c));
+    }
+    const auto code = monitor.Wait(15s);
+    const std::string log = rt::ReadTextFile(err);
+    const std::string csv = rt::ReadTextFile(tmp_.File("monitor.csv"));
+    ASSERT_EQ(code, std::optional<int>(0)) << log << csv;
+    EXPECT_NE(log.find(" samples from a rival writer (two writers of one instance at once"),
+              std::string::npos)
+        << log;
+    EXPECT_NE(log.find("rival samples in that burst (5 in total)"), std::string::npos) << log;
+    std::size_t rows = 0;
+    for (char ch : csv) rows += ch == '\n';
+    EXPECT_EQ(rows, 11u) << csv;  // header + both writers' 10 samples
+  }
+  ExpectNoShmLeftovers(domain);
+}
+
 // A reader killed with SIGKILL leaves its shared-memory ports behind, and the live writer keeps
 // its mapping of them. Fast DDS would give the restarted reader the same port numbers and remove
 // and recreate the ports under the writer, which then writes into the removed ones: the
