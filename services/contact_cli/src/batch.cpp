@@ -181,13 +181,33 @@ void AppendNumber(std::string& out, double v) {
 BatchError::BatchError(int line, const std::string& message)
     : std::runtime_error(message), line_(line) {}
 
+namespace {
+// std::getline with a bound (a case line is a few hundred bytes): a longer line, e.g. a file of
+// NUL bytes on stdin, is an error after kMaxLineBytes instead of a read of the whole input.
+constexpr std::size_t kMaxLineBytes = 1u << 16;
+bool ReadLine(std::istream& in, std::string& line, int n) {
+  line.clear();
+  std::streambuf* sb = in.rdbuf();
+  if (sb == nullptr) return false;
+  for (auto c = sb->sbumpc(); c != std::char_traits<char>::eof(); c = sb->sbumpc()) {
+    if (c == '\n') return true;
+    if (line.size() >= kMaxLineBytes) {
+      throw BatchError(n, "line " + std::to_string(n) + ": longer than " +
+                              std::to_string(kMaxLineBytes) + " bytes");
+    }
+    line.push_back(static_cast<char>(c));
+  }
+  return !line.empty();
+}
+}  // namespace
+
 std::string RunBatch(std::istream& in, const BatchOptions& options) {
   c::FastsimOptions grid;
   grid.nx = grid.ny = options.fastsim_grid;
   grid.Validate();
 
   std::string line;
-  if (!std::getline(in, line) || Trim(line).empty()) {
+  if (!ReadLine(in, line, 1) || Trim(line).empty()) {
     throw BatchError(1, "line 1 (header): missing; expected the fields load_N,...,model");
   }
   const ColumnMap map = ParseHeader(line);
@@ -199,7 +219,7 @@ std::string RunBatch(std::istream& in, const BatchOptions& options) {
 
   std::vector<std::string> lines;  // keeps the row text alive for the cell views
   std::vector<int> line_numbers;
-  for (int n = 2; std::getline(in, line); ++n) {
+  for (int n = 2; ReadLine(in, line, n); ++n) {
     if (Trim(line).empty()) continue;
     lines.push_back(line);
     line_numbers.push_back(n);

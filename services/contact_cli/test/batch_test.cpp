@@ -191,5 +191,12 @@ TEST(ContactCliBatch, RejectsNegativeLoadAndOtherInvalidValues) {
               {"'model'", "contact"});
 }
 
+// A stdin of NUL bytes was read whole into one line; now bounded (issue 18, item 8).
+TEST(Batch, LineLongerThanTheBoundIsAnErrorNamingTheLine) {
+  ExpectError(std::string(kHeader) + "\n" + std::string(70000, '\0'), 2,
+              {"line 2: longer than 65536 bytes"});
+  ExpectError(std::string(100000, 'x'), 1, {"line 1: longer than 65536 bytes"});
+}
+
 }  // namespace
 }  // namespace railtwin::contact_cli
