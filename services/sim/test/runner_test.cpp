@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <sys/mount.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -8,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "railtwin/io/run_csv.h"
 #include "railtwin/io/safe_output.h"
@@ -90,6 +93,37 @@ TEST(Runner, AnOutputThatIsTheScenarioIsRefusedBeforeAnythingIsWritten) {
   EXPECT_THROW(rs::RunScenario(s, opt, log), railtwin::io::OutputError);
   EXPECT_FALSE(std::filesystem::exists(dir / "same.csv"));
   std::filesystem::remove_all(dir);
+}
+
+// A full disk: `railtwin-sim` printed the run file and exited 0 with the file cut mid-row
+// (issue 18, item 2). On a 64 KiB tmpfs the run ends with an OutputError naming the file and the
+// cause, and no cut file is left. Needs root (mount); skipped with a message elsewhere.
+TEST(Runner, AFullDiskIsAnErrorAndLeavesNoCutFile) {
+  const auto dir = std::filesystem::temp_directory_path() / "railtwin_sim_test_full";
+  std::filesystem::create_directories(dir);
+  if (::geteuid() != 0 || ::mount("tmpfs", dir.c_str(), "tmpfs", 0, "size=64k") != 0) {
+    std::filesystem::remove_all(dir);
+    GTEST_SKIP() << "needs root to mount a 64 KiB tmpfs on " << dir;
+  }
+  auto s = railtwin::config::ParseScenario("duration_s: 1.0\n");  // 1001 rows, ~250 kB
+  rs::RunOptions opt;
+  opt.out_dir = dir.string();
+  opt.progress = false;
+  std::ostringstream log;
+  std::string what;
+  try {
+    rs::RunScenario(s, opt, log);
+  } catch (const railtwin::io::OutputError& e) {
+    what = e.what();
+  }
+  std::vector<std::string> left;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    left.push_back(e.path().filename().string());
+  }
+  ::umount(dir.c_str());
+  std::filesystem::remove_all(dir);
+  EXPECT_NE(what.find("run.csv: write failed: No space left on device"), std::string::npos) << what;
+  EXPECT_TRUE(left.empty()) << left.size() << " files left, first " << left[0];
 }
 
 #ifdef RAILTWIN_SIM_EXE
