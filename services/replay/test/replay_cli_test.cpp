@@ -36,9 +36,9 @@ class ReplayCli : public ::testing::Test {
   }
 
   // Runs railtwin-replay with `args`; returns the exit code, stdout and stderr in out/err.
-  int Run(std::vector<std::string> args) {
+  int Run(std::vector<std::string> args, int domain = kDomain) {
     std::vector<std::string> argv{
-        RAILTWIN_REPLAY_EXE, "--domain", std::to_string(kDomain), "--heartbeat-period", "0",
+        RAILTWIN_REPLAY_EXE, "--domain", std::to_string(domain), "--heartbeat-period", "0",
         "--progress-period", "0"};
     argv.insert(argv.end(), args.begin(), args.end());
     rt::ChildProcess::Options o;
@@ -94,6 +94,23 @@ TEST_F(ReplayCli, MissingHeaderIsAnError) {
   EXPECT_EQ(Run({data_first}), 2);
   EXPECT_NE(err_.find(data_first + ":1: column 'time_s': column missing"), std::string::npos)
       << err_;
+}
+
+// A 100-axle run: axles 65 to 100 were warned as unknown columns and not published, yet the
+// replay said "complete" and exited 0 (issue 18, item 4). Domain 179.
+TEST_F(ReplayCli, AxlesBeyondTheLimitAreAnErrorNotDroppedColumns) {
+  std::string header = "time_s";
+  std::string row = "0";
+  for (int a = 1; a <= 100; ++a) {
+    header += ",axle" + std::to_string(a) + "_speed_radps,axle" + std::to_string(a) + "_torque_Nm";
+    row += ",20,100";
+  }
+  const auto f = WriteFile("axles100.csv", header + "\n" + row + "\n");
+  EXPECT_EQ(Run({f, "--rate", "max"}, 179), 2);
+  EXPECT_NE(err_.find(f + ":1: column 'axle65_speed_radps': axle 65 outside [1, 64]"),
+            std::string::npos)
+      << err_;
+  EXPECT_EQ(out_.find("complete"), std::string::npos) << out_;
 }
 
 TEST_F(ReplayCli, MissingFileAndBadOptionsAreUsageErrors) {
