@@ -295,6 +295,30 @@ TEST(EstimateRun, TrainMassLighterThanTheVehicleNamesFieldValueAndRange) {
   fs::remove_all(dir);
 }
 
+// A 2 GiB file of NUL bytes drove railtwin-estimate to 12.6 GB RSS (issue 18, item 8). A
+// sparse 256 MiB file of NUL bytes here: rejected at its first line of 1 MiB, having read
+// that much, not the file.
+TEST(EstimateRun, AFileOfNulBytesIsRejectedAtItsFirstLine) {
+  const fs::path dir = TempDir();
+  { std::ofstream(dir / "zeros.csv"); }
+  fs::resize_file(dir / "zeros.csv", std::uintmax_t{256} << 20);
+  EstimateOptions opt;
+  opt.run_path = (dir / "zeros.csv").string();
+  opt.out_path = (dir / "est.csv").string();
+  opt.progress = false;
+  std::ostringstream log;
+  try {
+    RunEstimate(opt, log);
+    FAIL();
+  } catch (const io::RunFormatError& e) {
+    EXPECT_EQ(e.line(), 1u);
+    EXPECT_NE(std::string(e.what()).find("line longer than 1048576 bytes"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(opt.out_path));
+  fs::remove_all(dir);
+}
+
 // A truth file of NUL bytes would be read whole into one line: bounded by its size (a sparse
 // file here, no disk used).
 TEST(EstimateRun, OversizedTruthFileIsRefusedByItsSize) {
