@@ -25,7 +25,8 @@ readonly here
 
 # Topic short names (railtwin/<name>), as services/runtime/include/railtwin/runtime/topics.h.
 readonly all_topics="axle_state axle_state_batch traction_demand torque_command torque_command_batch \
-vehicle_state adhesion_estimate controller_state lockstep/grant lockstep/done heartbeat"
+vehicle_state adhesion_estimate controller_state lockstep/grant lockstep/done heartbeat \
+adhesion_map low_adhesion_ahead"
 
 # Builtin grants: NAME:PUBLISH:SUBSCRIBE, taken from what each service's sources create
 # (services/<x>/src/main.cpp, runtime lock-step and heartbeat).
@@ -37,6 +38,7 @@ builtin_grants=(
   "monitor:-:*"
   "replay:axle_state,axle_state_batch,heartbeat:-"
   "edge:heartbeat:adhesion_estimate,heartbeat,vehicle_state"
+  "map:adhesion_map,low_adhesion_ahead,heartbeat:adhesion_estimate"
 )
 default_services="vehicle,traction,estimator,recorder,monitor,replay"
 

@@ -2,7 +2,7 @@
 add_library(railtwin_estimate_lib src/estimate_run.cpp)
 add_library(railtwin::estimate ALIAS railtwin_estimate_lib)
 target_include_directories(railtwin_estimate_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(railtwin_estimate_lib PUBLIC railtwin::estimator PRIVATE railtwin::io yaml-cpp)
+target_link_libraries(railtwin_estimate_lib PUBLIC railtwin::estimator PRIVATE railtwin::io railtwin::yaml yaml-cpp)
 railtwin_warnings(railtwin_estimate_lib)
 
 add_executable(railtwin_estimate src/main.cpp)
@@ -17,4 +17,9 @@ railtwin_test(railtwin_estimate_test
 if(TARGET railtwin_estimate_test)
   target_include_directories(railtwin_estimate_test PRIVATE
     ${CMAKE_CURRENT_SOURCE_DIR}/../../twin/estimator/test)
+endif()
+if(TARGET railtwin_estimate_test)
+  target_compile_definitions(railtwin_estimate_test PRIVATE
+    RAILTWIN_ESTIMATE_EXE="$<TARGET_FILE:railtwin_estimate>")
+  add_dependencies(railtwin_estimate_test railtwin_estimate)
 endif()

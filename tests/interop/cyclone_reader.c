@@ -122,6 +122,8 @@ static void PrintHeartbeat(const railtwin_msg_Heartbeat* h) {
   PrintUint("samples_published", h->samples_published, 0);
   PrintUint("deadline_misses", h->deadline_misses, 0);
   PrintString("detail", h->detail, 0);
+  PrintUint("sequence_gaps", h->sequence_gaps, 0);
+  PrintUint("rival_samples", h->rival_samples, 0);
   printf("}\n");
 }
 
