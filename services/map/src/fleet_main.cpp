@@ -376,22 +376,23 @@ int Fleet(int vehicles, double headway_s, double excited_fraction, const std::st
         "set terminal pngcairo size 1400,800 font ',11'\nset output '%s/map.png'\n"
         "set datafile separator ','\nset multiplot layout 2,1 title 'Rail-condition map of line "
         "%u after %d trains (railtwin-map-fleet)'\n"
-        "set ylabel 'mu_max [-]'\nset yrange [0:0.5]\nset xrange [0:%g]\nset grid\n"
+        "set ylabel 'μ_{max} [-]'\nset yrange [0:0.5]\nset xrange [0:%g]\nset grid\n"
         "set key top right\n"
         "plot '%s/map-after-1.csv' every ::2 using (($1+$2)/2000):($4-2*$5):($4+2*$5) with "
-        "filledcurves lc rgb '#ffd0a0' title 'after train 1: mu_max +- 2 sigma', "
+        "filledcurves lc rgb '#ffd0a0' title 'after train 1: μ_{max} ± 2σ', "
         "'' every ::2 using (($1+$2)/2000):4 with lines lc rgb '#e07000' title '', "
         "'%s/map-final.csv' every ::2 using (($1+$2)/2000):($4-2*$5):($4+2*$5) with "
-        "filledcurves lc rgb '#a0c0ff' fs transparent solid 0.6 title 'after train %d: mu_max "
-        "+- 2 sigma', '' every ::2 using (($1+$2)/2000):4 with lines lw 2 lc rgb '#0040c0' "
+        "filledcurves lc rgb '#a0c0ff' fs transparent solid 0.6 title 'after train %d: μ_{max} ± "
+        "2σ', "
+        "'' every ::2 using (($1+$2)/2000):4 with lines lw 2 lc rgb '#0040c0' "
         "title ''\n"
-        "set ylabel 'true mu_max [-]'\nset xlabel 'position along the line [km]'\n"
+        "set ylabel 'true μ_{max} [-]'\nset xlabel 'position along the line [km]'\n"
         "plot '%s/map-final.csv' every ::2 using (($1+$2)/2000):3 with steps lw 2 lc rgb "
         "'black' title 'true conditions at the end (leaf patch at 12 km appears at 20 min)'\n"
         "unset multiplot\nunset output\n"
         "reset\nset terminal pngcairo size 1400,800 font ',11'\nset output '%s/spacetime.png'\n"
-        "set title 'Fleet run: map mu_max over position and time (blank: no evidence)'\n"
-        "set xlabel 'position [km]'\nset ylabel 'time [min]'\nset cblabel 'mu_max [-]'\n"
+        "set title 'Fleet run: map μ_{max} over position and time (blank: no evidence)'\n"
+        "set xlabel 'position [km]'\nset ylabel 'time [min]'\nset cblabel 'μ_{max} [-]'\n"
         "set cbrange [-0.02:0.4]\nset palette defined (-0.02 'white', -0.0001 'white', 0 "
         "'#800000', "
         "0.1 '#ff2000', 0.2 '#ffc000', 0.3 '#80c0ff', 0.4 '#0040c0')\nset xrange [0:%g]\n"
@@ -544,16 +545,16 @@ int FromRuns(const std::vector<std::string>& runs, double headway_s, std::uint32
         "/map.png'\nset datafile separator ','\nset title 'Rail-condition map from " +
         std::to_string(runs.size()) +
         " simulated trains (railtwin-sim, railtwin-estimator library, railtwin::map)'\n"
-        "set xlabel 'position along the line [m]'\nset ylabel 'mu_max [-]'\nset yrange [0:0.5]\n"
+        "set xlabel 'position along the line [m]'\nset ylabel 'μ_{max} [-]'\nset yrange [0:0.5]\n"
         "set grid\nset key bottom right\nplot '" +
         out_dir +
         "/map-after-1.csv' every ::2 using (($1+$2)/2):($4-2*$5):($4+2*$5) with filledcurves lc "
-        "rgb '#ffd0a0' title 'after train 1: mu_max +- 2 sigma', '" +
+        "rgb '#ffd0a0' title 'after train 1: μ_{max} ± 2σ', '" +
         last +
         "' every ::2 using (($1+$2)/2):($4-2*$5):($4+2*$5) with filledcurves lc rgb '#a0c0ff' fs "
-        "transparent solid 0.6 title 'after the last train: mu_max +- 2 sigma', '' every ::2 "
+        "transparent solid 0.6 title 'after the last train: μ_{max} ± 2σ', '' every ::2 "
         "using (($1+$2)/2):4 with linespoints pt 7 ps 0.6 lc rgb '#0040c0' title 'map', '' every "
-        "::2 using 1:3 with steps lw 2 lc rgb 'black' title 'true mu_max (mean of the runs)'\n"
+        "::2 using 1:3 with steps lw 2 lc rgb 'black' title 'true μ_{max} (mean of the runs)'\n"
         "unset output\n");
     std::printf("wrote %s/map.png\n", out_dir.c_str());
   }

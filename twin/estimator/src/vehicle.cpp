@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "railtwin/contact/hertz.h"
 #include "railtwin/twin/validate.h"
@@ -30,10 +31,9 @@ void EstimatorVehicle::Validate() const {
   // Magnitude limits (a mass typed in tonnes, or with a wrong exponent, is caught here).
   if (mass_kg > 1e6) Bad("mass_kg", mass_kg, "(must be in (0, 1e6] kg)");
   if (!std::isnan(train_mass_kg) && !(train_mass_kg >= mass_kg && train_mass_kg <= 1e8)) {
-    std::ostringstream rule;
-    rule << "(must be in [mass_kg = " << mass_kg
-         << ", 1e8] kg: the train includes the vehicle; tonnes typed as kg?)";
-    Bad("train_mass_kg", train_mass_kg, rule.str().c_str());
+    const std::string rule = "(must be in [mass_kg = " + twin::ExactNumber(mass_kg) +
+                             ", 1e8] kg: the train includes the vehicle; tonnes typed as kg?)";
+    Bad("train_mass_kg", train_mass_kg, rule.c_str());
   }
   if (wheel_load_N > 1e7) Bad("wheel_load_N", wheel_load_N, "(must be in (0, 1e7] N)");
   if (shear_modulus_Pa < 1e6 || shear_modulus_Pa > 1e13) {
