@@ -11,7 +11,10 @@
 #include <optional>
 #include <ostream>
 #include <sstream>
+#include <string>
 #include <vector>
+
+#include <sys/wait.h>
 
 #include "closed_loop.h"
 #include "railtwin/io/run_csv.h"
@@ -83,11 +86,17 @@ Truth TruthRow(std::ostream& o, const rv::Simulator& sim, const rv::ModelDiagnos
   return t;
 }
 
-bool Gnuplot(const std::string& script_path, std::ostream& log) {
+// A plot that was asked for and not made is an error like a failed write (the CSVs are complete
+// by then): the tool ends non-zero naming the script, never with a word in the log alone.
+void Gnuplot(const std::string& script_path, std::ostream& log) {
   const std::string cmd = "gnuplot '" + script_path + "'";
   const int rc = std::system(cmd.c_str());
-  if (rc != 0) log << "gnuplot failed (" << rc << ") on " << script_path << "\n";
-  return rc == 0;
+  if (rc == 0) return;
+  const int code = WIFEXITED(rc) ? WEXITSTATUS(rc) : rc;
+  log << "gnuplot failed (exit " << code << ") on " << script_path << "\n";
+  throw io::OutputError(script_path, code == 127 ? "gnuplot not found (exit 127): no plot written"
+                                                 : "gnuplot failed (exit " + std::to_string(code) +
+                                                       "): plot not written");
 }
 
 void PlotRun(const config::Scenario& s, const std::string& dir, const std::string& truth,

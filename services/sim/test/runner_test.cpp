@@ -126,6 +126,33 @@ TEST(Runner, AFullDiskIsAnErrorAndLeavesNoCutFile) {
   EXPECT_TRUE(left.empty()) << left.size() << " files left, first " << left[0];
 }
 
+// A plot asked for and not made (gnuplot missing or failing) was a log line and exit 0: now an
+// error naming the script, after the CSVs are complete.
+TEST(Runner, AFailedPlotIsAnErrorNotALogLine) {
+  const auto dir = std::filesystem::temp_directory_path() / "railtwin_sim_test_plot";
+  std::filesystem::create_directories(dir);
+  auto s = railtwin::config::ParseScenario("duration_s: 0.05\n");
+  rs::RunOptions opt;
+  opt.out_dir = dir.string();
+  opt.progress = false;
+  opt.plot = true;
+  const std::string path = std::getenv("PATH") ? std::getenv("PATH") : "";
+  ::setenv("PATH", (dir / "no-gnuplot-here").c_str(), 1);
+  std::ostringstream log;
+  std::string what;
+  try {
+    rs::RunScenario(s, opt, log);
+  } catch (const railtwin::io::OutputError& e) {
+    what = e.what();
+  }
+  ::setenv("PATH", path.c_str(), 1);
+  const bool run_complete = std::filesystem::exists(dir / "run.csv");
+  std::filesystem::remove_all(dir);
+  EXPECT_NE(what.find("gnuplot not found (exit 127)"), std::string::npos) << what << log.str();
+  EXPECT_NE(what.find(".gp"), std::string::npos) << what;
+  EXPECT_TRUE(run_complete);
+}
+
 #ifdef RAILTWIN_SIM_EXE
 // `--duration -1` or `nan` was ignored and the scenario's duration ran (issue 18, item 7).
 TEST(SimExe, AnInvalidDurationIsAnErrorNotIgnored) {
