@@ -12,6 +12,18 @@
 
 namespace railtwin::vehicle {
 
+std::vector<int> SteadyStateIndices() {
+  using SI = StateIndex;
+  std::vector<int> u;
+  for (int i = 0; i < kStateSize; ++i) {
+    if (i == SI::kPosition || i == SI::kSpeed) continue;
+    bool angle = false;
+    for (int k = 0; k < kAxles; ++k) angle = angle || i == SI::WheelAngle(k);
+    if (!angle) u.push_back(i);
+  }
+  return u;
+}
+
 using SI = StateIndex;
 
 namespace {

@@ -13,19 +13,6 @@ namespace {
 
 using SI = StateIndex;
 
-// Unknowns of the equilibrium: every state except position, speed and wheel angles (their
-// rates are the held speed and the wheel speeds, not zero at equilibrium).
-std::vector<int> Unknowns() {
-  std::vector<int> u;
-  for (int i = 0; i < kStateSize; ++i) {
-    if (i == SI::kPosition || i == SI::kSpeed) continue;
-    bool angle = false;
-    for (int k = 0; k < kAxles; ++k) angle = angle || i == SI::WheelAngle(k);
-    if (!angle) u.push_back(i);
-  }
-  return u;
-}
-
 double MaxResidual(const VehicleModel& m, const std::vector<double>& x, const AxleTorques& t,
                    const std::vector<int>& u, Eigen::VectorXd* r) {
   std::vector<double> dx(kStateSize);
@@ -75,7 +62,7 @@ CurvingResult SolveCurvingEquilibrium(const VehicleParams& params, const Curving
     x[SI::kSpeed] = c.speed_mps;
     x[SI::kPosition] = 0.0;
   }
-  const auto u = Unknowns();
+  const auto u = SteadyStateIndices();
   CurvingResult res;
 
   // Pseudo-transient continuation: the stable equilibrium is the attractor of the dynamics.

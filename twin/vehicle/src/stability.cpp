@@ -13,17 +13,6 @@ namespace {
 
 using SI = StateIndex;
 
-std::vector<int> LinearisedStates() {
-  std::vector<int> u;
-  for (int i = 0; i < kStateSize; ++i) {
-    if (i == SI::kPosition || i == SI::kSpeed) continue;
-    bool angle = false;
-    for (int k = 0; k < kAxles; ++k) angle = angle || i == SI::WheelAngle(k);
-    if (!angle) u.push_back(i);
-  }
-  return u;
-}
-
 bool IsLateral(int i) { return i >= SI::WheelsetY(0); }
 bool IsLateralRate(int i) {
   for (int k = 0; k < kAxles; ++k)
@@ -50,7 +39,7 @@ StabilityResult LinearStability(const VehicleParams& params, double speed_mps,
   zone.params = rail;
   const VehicleModel model(params, Track({TrackSegment{}}), RailCondition(zone, {}), options);
   const std::vector<double> x0 = model.InitialState(speed_mps, 0.0);
-  const auto u = LinearisedStates();
+  const auto u = SteadyStateIndices();
   const auto n = static_cast<Eigen::Index>(u.size());
   const AxleTorques zero{};
   Eigen::MatrixXd a(n, n);

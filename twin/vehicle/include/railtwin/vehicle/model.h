@@ -54,6 +54,11 @@ struct StateIndex {
 };
 inline constexpr int kStateSize = 42;
 
+/// The states that are not free rigid-body coordinates: every state except position, speed and
+/// the wheel angles (their rates are the speed and the wheel speeds, not zero at a steady
+/// state). The unknowns of the quasi-static equilibrium and the states of the linearisation.
+std::vector<int> SteadyStateIndices();
+
 using AxleTorques = std::array<double, kAxles>;
 
 /// Creep-force model of the wheel-rail contacts (docs/vehicle.md, "Contact model per run").
