@@ -2,7 +2,8 @@
 add_library(railtwin_estimate_lib src/estimate_run.cpp)
 add_library(railtwin::estimate ALIAS railtwin_estimate_lib)
 target_include_directories(railtwin_estimate_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(railtwin_estimate_lib PUBLIC railtwin::estimator PRIVATE railtwin::io railtwin::yaml yaml-cpp)
+target_link_libraries(railtwin_estimate_lib PUBLIC railtwin::estimator PRIVATE railtwin::io railtwin::yaml yaml-cpp
+  railtwin::track_position)
 railtwin_warnings(railtwin_estimate_lib)
 
 add_executable(railtwin_estimate src/main.cpp)

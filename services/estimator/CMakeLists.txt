@@ -1,12 +1,19 @@
 # railtwin-estimator: DDS service around railtwin::estimator (issue 6, "The service").
 # The adapter (config, validator, sample assembly, message mapping) has no DDS entity and is
 # unit-tested alone.
-add_library(railtwin_estimator_adapter STATIC src/estimator_adapter.cpp src/resume_state.cpp
-  src/track_position.cpp)
+# The track position of the estimates (dead reckoning, CSV names) on its own: railtwin-estimate
+# and railtwin-record use it too, so that files and DDS say the same.
+add_library(railtwin_track_position STATIC src/track_position.cpp)
+add_library(railtwin::track_position ALIAS railtwin_track_position)
+target_include_directories(railtwin_track_position PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src")
+target_link_libraries(railtwin_track_position PUBLIC railtwin::idl)
+railtwin_warnings(railtwin_track_position)
+
+add_library(railtwin_estimator_adapter STATIC src/estimator_adapter.cpp src/resume_state.cpp)
 add_library(railtwin::estimator_adapter ALIAS railtwin_estimator_adapter)
 target_include_directories(railtwin_estimator_adapter PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src")
 target_link_libraries(railtwin_estimator_adapter
-  PUBLIC railtwin::estimator railtwin::idl
+  PUBLIC railtwin::estimator railtwin::idl railtwin::track_position
   PRIVATE railtwin::config yaml-cpp nlohmann_json::nlohmann_json)
 railtwin_warnings(railtwin_estimator_adapter)
 

@@ -4,7 +4,8 @@
 add_library(railtwin_record_core STATIC src/record_core.cpp src/mcap_sink.cpp)
 add_library(railtwin::record_core ALIAS railtwin_record_core)
 target_include_directories(railtwin_record_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src")
-target_link_libraries(railtwin_record_core PUBLIC railtwin::io railtwin::idl railtwin::mcap_msg)
+target_link_libraries(railtwin_record_core PUBLIC railtwin::io railtwin::idl railtwin::mcap_msg
+  PRIVATE railtwin::track_position)
 railtwin_warnings(railtwin_record_core)
 
 add_executable(railtwin-record src/main.cpp)
@@ -76,4 +77,18 @@ if(TARGET railtwin_record_safety_test)
     RAILTWIN_RECORD_EXE="$<TARGET_FILE:railtwin-record>"
     RAILTWIN_ESTIMATOR_EXE="$<TARGET_FILE:railtwin-estimator>")
   add_dependencies(railtwin_record_safety_test railtwin-replay railtwin-record)
+endif()
+
+# The position fields of AdhesionEstimate in the recorder's estimate CSV, over loopback DDS
+# (domain 165).
+railtwin_test(railtwin_record_estimate_position_test
+  SOURCES test/estimate_position_test.cpp
+  LIBS railtwin::runtime railtwin::io
+  LABELS dds)
+if(TARGET railtwin_record_estimate_position_test)
+  target_compile_definitions(railtwin_record_estimate_position_test PRIVATE
+    RAILTWIN_REPLAY_EXE="$<TARGET_FILE:railtwin-replay>"
+    RAILTWIN_RECORD_EXE="$<TARGET_FILE:railtwin-record>"
+    RAILTWIN_ESTIMATOR_EXE="$<TARGET_FILE:railtwin-estimator>")
+  add_dependencies(railtwin_record_estimate_position_test railtwin-record)
 endif()

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <optional>
 #include <ostream>
@@ -21,6 +22,7 @@
 #include "railtwin/io/estimate_csv.h"
 #include "railtwin/io/run_csv.h"
 #include "railtwin/io/safe_output.h"
+#include "track_position.h"
 
 namespace railtwin::estimate {
 namespace {
@@ -85,6 +87,42 @@ const char* HealthCsvName(estimator::Health h) {
       break;
   }
   return "initialising";
+}
+
+// The line and direction of a run's position_m column, from its metadata `line_id` (a positive
+// integer) and `direction` (increasing, decreasing), as railtwin-replay publishes them.
+struct RunTrack {
+  std::uint32_t line_id = 0;
+  msg::TravelDirection direction = msg::TRAVEL_UNKNOWN;
+};
+
+msg::TravelDirection ParseDirection(const std::string& text, const std::string& where) {
+  if (text == "increasing") return msg::TRAVEL_INCREASING;
+  if (text == "decreasing") return msg::TRAVEL_DECREASING;
+  throw std::invalid_argument(where + " = '" + text + "' (increasing or decreasing)");
+}
+
+RunTrack ParseRunTrack(const io::RunMetadata& metadata, const std::string& path) {
+  RunTrack track;
+  if (const std::string* line = metadata.Find("line_id"); line && !line->empty()) {
+    std::size_t used = 0;
+    unsigned long long v = 0;
+    try {
+      v = std::stoull(*line, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != line->size() || line->front() == '-' || v == 0 ||
+        v > std::numeric_limits<std::uint32_t>::max()) {
+      throw std::invalid_argument(path + ": metadata line_id = '" + *line +
+                                  "' (a positive integer)");
+    }
+    track.line_id = static_cast<std::uint32_t>(v);
+  }
+  if (const std::string* dir = metadata.Find("direction"); dir && !dir->empty()) {
+    track.direction = ParseDirection(*dir, path + ": metadata direction");
+  }
+  return track;
 }
 
 // Plot rows: t, μ_used, μ_max, σ, 1 when the health is not ok.
@@ -245,6 +283,20 @@ EstimateSummary RunEstimate(const EstimateOptions& opt, std::ostream& log) {
     }
   }
 
+  // Where the estimates hold, as railtwin-estimator says it (docs/map.md "Position"): the run's
+  // position_m column where it has one, else dead reckoning from a stated start, else none.
+  const RunTrack track = ParseRunTrack(reader.metadata(), opt.run_path);
+  estimator_service::TrackStart start;
+  start.line_id = opt.start_line_id;
+  start.position_m = opt.start_position_m;
+  if (opt.start_line_id != 0) {
+    start.direction = ParseDirection(opt.start_direction, "start_direction");
+    start.Validate();
+  }
+  const bool measured_position = reader.layout().position;
+  estimator_service::PositionTracker tracker(measured_position ? estimator_service::TrackStart{}
+                                                               : start);
+
   estimator::WheelRailEstimator est(vehicle);
   io::SafeOutputFile out_file(opt.out_path, inputs);
   std::optional<io::SafeOutputFile> png;
@@ -273,6 +325,12 @@ EstimateSummary RunEstimate(const EstimateOptions& opt, std::ostream& log) {
       s.torque_Nm[i] = rs.axles[i].torque_Nm;
     }
     const estimator::Estimate& e = est.Update(s);
+    if (measured_position) {
+      tracker.Measured(rs.time_s, track.line_id, rs.position_m, track.direction);
+    }
+    // Every row advances the dead reckoning, written or not.
+    const estimator_service::TrackPosition where =
+        tracker.At(rs.time_s, e.vehicle_speed_mps, e.vehicle_speed_std_mps);
     if (truth_from_run && std::isfinite(rs.true_mu_max) &&
         (truth.empty() || rs.time_s - truth.back().first >= 0.5 * opt.output_period_s)) {
       truth.emplace_back(rs.time_s, rs.true_mu_max);
@@ -302,6 +360,12 @@ EstimateSummary RunEstimate(const EstimateOptions& opt, std::ostream& log) {
       row.kS = e.params.kS;
       row.kS_std = e.params_std[2];
       row.sequence_number = rows_out++;
+      row.line_id = where.line_id;
+      row.position_m = where.position_m;
+      row.direction = estimator_service::DirectionName(where.direction);
+      row.position_source = estimator_service::PositionSourceName(where.source);
+      row.position_std_m = where.position_std_m;
+      row.speed_mps = std::isfinite(e.vehicle_speed_mps) ? e.vehicle_speed_mps : 0.0;
       row.axle = 0;
       row.mu_used = e.mu_used;
       writer.Write(row);

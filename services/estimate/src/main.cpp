@@ -32,6 +32,14 @@ int main(int argc, char** argv) {
           },
           "SECONDS in (0, 3600]"));
   app.add_flag("--skip-bad", opt.skip_bad, "skip malformed rows (reported and counted)");
+  app.add_option("--start-line-id", opt.start_line_id,
+                 "dead reckoning of the estimates' position from this line (a run without a "
+                 "position_m column); default: no position");
+  app.add_option("--start-position-m", opt.start_position_m,
+                 "position along --start-line-id at the first row [m]");
+  app.add_option("--start-direction", opt.start_direction,
+                 "direction of travel along --start-line-id: increasing or decreasing")
+      ->check(CLI::IsMember({"increasing", "decreasing"}));
   bool quiet = false;
   app.add_flag("--quiet", quiet, "no progress lines");
   CLI11_PARSE(app, argc, argv);

@@ -2,11 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "plant.h"
 #include "railtwin/io/run_csv.h"
@@ -26,8 +30,18 @@ fs::path TempDir() {
   return d;
 }
 
-// Writes a simulated wet-rail run (4 axles, 60 km/h, truth columns) as run-format CSV.
-double WriteRun(const fs::path& path, bool reference) {
+// Position column of a run: the vehicle's true distance from start_m along line 4010, towards
+// decreasing positions (metadata line_id and direction).
+struct PositionColumn {
+  bool write = false;
+  double start_m = 5000.0;
+};
+
+// Writes a simulated wet-rail run (4 axles, 60 km/h, truth columns) as run-format CSV; with
+// `position`, the true position and speed of each row are also stored in `positions` (time ->
+// position, speed).
+double WriteRun(const fs::path& path, bool reference, PositionColumn position = {},
+                std::map<double, std::pair<double, double>>* positions = nullptr) {
   estimator::EstimatorVehicle veh = estimator::VehiclePreset("re460");
   veh.train_mass_kg = 5e5;
   estimator::testing::PlantConfig pc;
@@ -40,15 +54,31 @@ double WriteRun(const fs::path& path, bool reference) {
   layout.axle_count = 4;
   layout.vehicle_speed = reference;
   layout.truth = true;
+  layout.position = position.write;
   io::RunMetadata meta;
+  if (position.write) {
+    meta.Set("line_id", "4010");
+    meta.Set("direction", "decreasing");
+  }
   meta.Set("vehicle", "re460");
   meta.Set("train_mass_kg", "500000");
   meta.Set("source", "synthetic plant, wet rail, 60 km/h");
   std::ofstream out(path);
   io::RunWriter w(out, layout, meta);
+  double x_m = position.start_m, last_t = 0.0, last_v = 0.0;
+  bool first = true;
   for (const auto& r : run) {
     io::RunSample s;
     s.time_s = r.sample.time_s;
+    if (position.write) {
+      // Trapezoidal integral of the true speed, towards decreasing positions.
+      if (!first) x_m -= 0.5 * (r.true_speed_mps + last_v) * (s.time_s - last_t);
+      first = false;
+      last_t = s.time_s;
+      last_v = r.true_speed_mps;
+      s.position_m = x_m;
+      if (positions) (*positions)[s.time_s] = {x_m, r.true_speed_mps};
+    }
     s.vehicle_speed_mps = r.sample.reference_speed_mps;
     s.true_vehicle_speed_mps = r.true_speed_mps;
     s.true_mu_max = r.true_mu_max;
@@ -92,7 +122,8 @@ TEST(EstimateRun, RunCsvToEstimateCsvAndPlot) {
   EXPECT_EQ(header,
             "time_s,axle,mu_used,mu_max,mu_max_std,creep_opt,condition,confidence,creep_opt_std,"
             "health,samples_used,residual_rms,mu0,mu0_std,A,A_std,B_spm,B_std_spm,kA,kA_std,kS,"
-            "kS_std,vehicle_id,sequence_number,step_index");
+            "kS_std,vehicle_id,sequence_number,step_index,line_id,position_m,direction,"
+            "position_source,position_std_m,speed_mps");
   std::size_t rows = 0;
   std::string last_vehicle;
   while (std::getline(in, line)) {
@@ -106,6 +137,122 @@ TEST(EstimateRun, RunCsvToEstimateCsvAndPlot) {
   EXPECT_NE(last_vehicle.find(",ok,"), std::string::npos) << last_vehicle;  // health by name
   ASSERT_TRUE(fs::exists(opt.plot_path)) << log.str();
   EXPECT_GT(fs::file_size(opt.plot_path), 5000u);
+  fs::remove_all(dir);
+}
+
+// The cells of an estimate CSV by column name.
+std::vector<std::map<std::string, std::string>> ReadEstimateCsv(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::vector<std::string> names;
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) cells.push_back(c);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    if (names.empty()) {
+      names = cells;
+      continue;
+    }
+    EXPECT_EQ(cells.size(), names.size()) << line;
+    std::map<std::string, std::string> row;
+    for (std::size_t i = 0; i < names.size() && i < cells.size(); ++i) row[names[i]] = cells[i];
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+// A run with a position column: every estimate row holds the run's position of its time, on the
+// metadata's line and direction, measured (σ 0), and the speed at which μ_max holds is the
+// vehicle's (60 km/h).
+TEST(EstimateRun, PositionColumnAndMetadataGoIntoEveryRow) {
+  const fs::path dir = TempDir();
+  std::map<double, std::pair<double, double>> positions;
+  WriteRun(dir / "run.csv", true, PositionColumn{true, 5000.0}, &positions);
+  ASSERT_GT(positions.size(), 5000u);
+  EstimateOptions opt;
+  opt.run_path = (dir / "run.csv").string();
+  opt.out_path = (dir / "est.csv").string();
+  opt.output_period_s = 0.1;
+  // A stated start does not override the run's own positions.
+  opt.start_line_id = 99;
+  opt.start_position_m = 0.0;
+  std::ostringstream log;
+  const EstimateSummary sum = RunEstimate(opt, log);
+  const auto rows = ReadEstimateCsv(opt.out_path);
+  ASSERT_EQ(rows.size(), sum.rows_written);
+  ASSERT_GT(rows.size(), 250u);
+  for (const auto& r : rows) {
+    const double t = std::stod(r.at("time_s"));
+    // The row's time is a run row's time written with FormatNumber: the nearest run time.
+    auto it = positions.lower_bound(t - 1e-9);
+    ASSERT_NE(it, positions.end()) << t;
+    ASSERT_NEAR(it->first, t, 1e-9);
+    EXPECT_EQ(r.at("line_id"), "4010");
+    EXPECT_NEAR(std::stod(r.at("position_m")), it->second.first, 1e-6) << "t = " << t;
+    EXPECT_EQ(r.at("direction"), "decreasing");
+    EXPECT_EQ(r.at("position_source"), "measured");
+    EXPECT_EQ(std::stod(r.at("position_std_m")), 0.0);
+  }
+  // 6 s from 60 km/h towards decreasing positions: about 100 m from the start.
+  EXPECT_LT(std::stod(rows.back().at("position_m")), 5000.0 - 90.0);
+  // The speed at which mu_max holds: the estimator's, from the reference speed, within 0.2 m/s
+  // of the true speed at the end.
+  const auto& last = positions.lower_bound(std::stod(rows.back().at("time_s")) - 1e-9)->second;
+  EXPECT_NEAR(std::stod(rows.back().at("speed_mps")), last.second, 0.2);
+  fs::remove_all(dir);
+}
+
+// Without a position column: dead reckoning from a stated start (σ growing from 0), or no
+// position at all.
+TEST(EstimateRun, WithoutPositionColumnDeadReckonedOrNone) {
+  const fs::path dir = TempDir();
+  WriteRun(dir / "run.csv", true);
+  EstimateOptions opt;
+  opt.run_path = (dir / "run.csv").string();
+  opt.out_path = (dir / "none.csv").string();
+  opt.output_period_s = 0.5;
+  std::ostringstream log;
+  RunEstimate(opt, log);
+  const auto none = ReadEstimateCsv(opt.out_path);
+  ASSERT_FALSE(none.empty());
+  for (const auto& r : none) {
+    EXPECT_EQ(r.at("line_id"), "0");
+    EXPECT_EQ(r.at("position_source"), "none");
+    EXPECT_EQ(r.at("direction"), "unknown");
+  }
+  opt.out_path = (dir / "reckoned.csv").string();
+  opt.start_line_id = 4010;
+  opt.start_position_m = 1000.0;
+  opt.start_direction = "increasing";
+  RunEstimate(opt, log);
+  const auto reck = ReadEstimateCsv(opt.out_path);
+  ASSERT_FALSE(reck.empty());
+  EXPECT_EQ(std::stod(reck.front().at("position_m")), 1000.0);
+  EXPECT_EQ(std::stod(reck.front().at("position_std_m")), 0.0);
+  for (const auto& r : reck) {
+    EXPECT_EQ(r.at("line_id"), "4010");
+    EXPECT_EQ(r.at("position_source"), "dead_reckoned");
+    EXPECT_EQ(r.at("direction"), "increasing");
+  }
+  // The last row (t about 6 s): 1000 m + the true distance run (the same run with its position
+  // column), within 3 σ of the reckoning or 5 m, and a σ that grew.
+  std::map<double, std::pair<double, double>> truth;
+  WriteRun(dir / "run-with-position.csv", true, PositionColumn{true, 0.0}, &truth);
+  const double t_end = std::stod(reck.back().at("time_s"));
+  const double t_start = std::stod(reck.front().at("time_s"));
+  const double run_m = truth.lower_bound(t_start - 1e-9)->second.first -
+                       truth.lower_bound(t_end - 1e-9)->second.first;  // decreasing positions
+  ASSERT_GT(run_m, 90.0);
+  const double x = std::stod(reck.back().at("position_m"));
+  const double sx = std::stod(reck.back().at("position_std_m"));
+  EXPECT_GT(sx, 0.0);
+  EXPECT_NEAR(x, 1000.0 + run_m, std::max(5.0, 3.0 * sx)) << "sigma " << sx;
+  opt.start_direction = "sideways";
+  opt.out_path = (dir / "bad.csv").string();
+  EXPECT_THROW(RunEstimate(opt, log), std::invalid_argument);
   fs::remove_all(dir);
 }
 

@@ -70,6 +70,30 @@ TrackPosition PositionTracker::At(double time_s, double speed_mps, double speed_
   return reckoned_;
 }
 
+const char* DirectionName(msg::TravelDirection direction) {
+  switch (direction) {
+    case msg::TRAVEL_INCREASING:
+      return "increasing";
+    case msg::TRAVEL_DECREASING:
+      return "decreasing";
+    case msg::TRAVEL_UNKNOWN:
+      break;
+  }
+  return "unknown";
+}
+
+const char* PositionSourceName(msg::PositionSource source) {
+  switch (source) {
+    case msg::POSITION_MEASURED:
+      return "measured";
+    case msg::POSITION_DEAD_RECKONED:
+      return "dead_reckoned";
+    case msg::POSITION_NONE:
+      break;
+  }
+  return "none";
+}
+
 void StampPosition(msg::AdhesionEstimate& m, const TrackPosition& p, double speed_mps) {
   m.line_id(p.line_id);
   m.position_m(p.position_m);

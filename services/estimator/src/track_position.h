@@ -59,6 +59,11 @@ class PositionTracker {
   TrackPosition reckoned_;
 };
 
+/// The names of the estimate CSV (docs/run-format.md): "increasing", "decreasing", "unknown";
+/// "none", "measured", "dead_reckoned".
+const char* DirectionName(msg::TravelDirection direction);
+const char* PositionSourceName(msg::PositionSource source);
+
 /// Sets the position fields of an AdhesionEstimate (line_id, position_m, direction,
 /// position_source, position_std_m) and speed_mps.
 void StampPosition(msg::AdhesionEstimate& m, const TrackPosition& p, double speed_mps);

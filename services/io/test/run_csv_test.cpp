@@ -309,22 +309,38 @@ TEST(EstimateCsv, WritesHeaderAndRows) {
   r.vehicle_id = 7;
   r.sequence_number = 42;
   r.step_index = -1;
+  r.line_id = 4010;
+  r.position_m = 1250.5;
+  r.direction = "decreasing";
+  r.position_source = "dead_reckoned";
+  r.position_std_m = 3.25;
+  r.speed_mps = 22.5;
   w.Write(r);
   r.mu_max = kMissing;
   r.condition = "unknown";
   r.health = "not_observable";
+  r.line_id = 0;
+  r.position_m = 0.0;
+  r.direction = "unknown";
+  r.position_source = "none";
+  r.position_std_m = 0.0;
+  r.speed_mps = kMissing;
   w.Write(r);
   EXPECT_EQ(out.str(),
             "time_s,axle,mu_used,mu_max,mu_max_std,creep_opt,condition,confidence,creep_opt_std,"
             "health,samples_used,residual_rms,mu0,mu0_std,A,A_std,B_spm,B_std_spm,kA,kA_std,kS,"
-            "kS_std,vehicle_id,sequence_number,step_index\n"
+            "kS_std,vehicle_id,sequence_number,step_index,line_id,position_m,direction,"
+            "position_source,position_std_m,speed_mps\n"
             "1.5,2,0.25,0.3,0.01,0.02,wet,0.9,0.003,ok,1200,0.004,0.3,0.02,0.42,0,0.5,0.05,0.6,"
-            "0.1,0.2,0.03,7,42,-1\n"
+            "0.1,0.2,0.03,7,42,-1,4010,1250.5,decreasing,dead_reckoned,3.25,22.5\n"
             "1.5,2,0.25,,0.01,0.02,unknown,0.9,0.003,not_observable,1200,0.004,0.3,0.02,0.42,0,"
-            "0.5,0.05,0.6,0.1,0.2,0.03,7,42,-1\n");
+            "0.5,0.05,0.6,0.1,0.2,0.03,7,42,-1,0,0,unknown,none,0,\n");
   r.condition = "a,b";
   EXPECT_THROW(w.Write(r), std::invalid_argument);
   r.condition = "dry";
+  r.position_source = "x\ny";
+  EXPECT_THROW(w.Write(r), std::invalid_argument);
+  r.position_source = "none";
   r.axle = -1;
   EXPECT_THROW(w.Write(r), std::invalid_argument);
 }

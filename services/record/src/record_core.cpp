@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "track_position.h"
+
 namespace railtwin::record {
 
 std::string NextFreePath(const std::string& path,
@@ -272,6 +274,12 @@ io::EstimateRow ToEstimateRow(const msg::AdhesionEstimate& e) {
   r.vehicle_id = e.vehicle_id();
   r.sequence_number = e.sequence_number();
   r.step_index = e.step_index();
+  r.line_id = e.line_id();
+  r.position_m = e.position_m();
+  r.direction = estimator_service::DirectionName(e.direction());
+  r.position_source = estimator_service::PositionSourceName(e.position_source());
+  r.position_std_m = e.position_std_m();
+  r.speed_mps = e.speed_mps();
   return r;
 }
 

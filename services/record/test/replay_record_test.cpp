@@ -244,11 +244,14 @@ TEST_F(ReplayRecord, SigtermLeavesCompleteFilesOfEverythingReceived) {
   EXPECT_EQ(lines[0],
             "time_s,axle,mu_used,mu_max,mu_max_std,creep_opt,condition,confidence,creep_opt_std,"
             "health,samples_used,residual_rms,mu0,mu0_std,A,A_std,B_spm,B_std_spm,kA,kA_std,kS,"
-            "kS_std,vehicle_id,sequence_number,step_index");
+            "kS_std,vehicle_id,sequence_number,step_index,line_id,position_m,direction,"
+            "position_source,position_std_m,speed_mps");
   EXPECT_EQ(lines[1],
-            "0.1,0,0,0.3,0.01,0.003,wet,0.5,0,initialising,0,0,0,0,0,0,0,0,0,0,0,0,1,0,0");
+            "0.1,0,0,0.3,0.01,0.003,wet,0.5,0,initialising,0,0,0,0,0,0,0,0,0,0,0,0,1,0,0,0,0,"
+            "unknown,none,0,0");
   EXPECT_EQ(lines[5],
-            "0.5,4,0.2,0.26,0.01,0.003,wet,0.5,0,initialising,0,0,0,0,0,0,0,0,0,0,0,0,1,0,0");
+            "0.5,4,0.2,0.26,0.01,0.003,wet,0.5,0,initialising,0,0,0,0,0,0,0,0,0,0,0,0,1,0,0,0,0,"
+            "unknown,none,0,0");
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // truth, where the run or a --truth file has it).
 #pragma once
 
+#include <cstdint>
 #include <iosfwd>
 #include <string>
 
@@ -19,6 +20,12 @@ struct EstimateOptions {
   double output_period_s = 0.05;  ///< one row per axle and one for the vehicle this often [s]
   bool skip_bad = false;          ///< skip bad rows (reported, counted) instead of failing
   bool progress = true;           ///< progress lines on the log stream for long files
+  /// Start of dead reckoning for a run without a position_m column (as the estimator's YAML
+  /// keys start_line_id, start_position_m, start_direction): 0 = none stated, so the estimates
+  /// have no position (position_source none). A run's position_m column takes precedence.
+  std::uint32_t start_line_id = 0;
+  double start_position_m = 0.0;               ///< [m], finite
+  std::string start_direction = "increasing";  ///< increasing or decreasing
 };
 
 /// The vehicle estimate rows against the truth (a run's true_mu_max column or --truth), the truth

@@ -2,7 +2,9 @@
 // of the AdhesionEstimate topic, the columns of format v1 first:
 //   time_s,axle,mu_used,mu_max,mu_max_std,creep_opt,condition,confidence,creep_opt_std,health,
 //   samples_used,residual_rms,mu0,mu0_std,A,A_std,B_spm,B_std_spm,kA,kA_std,kS,kS_std,
-//   vehicle_id,sequence_number,step_index
+//   vehicle_id,sequence_number,step_index,
+// then where the estimate holds (docs/map.md "Position"):
+//   line_id,position_m,direction,position_source,position_std_m,speed_mps
 // `axle` 1..N for a wheelset, 0 for the vehicle; NaN values are written as empty cells.
 #pragma once
 
@@ -34,14 +36,23 @@ struct EstimateRow {
   std::uint32_t vehicle_id = 0;
   std::uint64_t sequence_number = 0;
   std::int64_t step_index = -1;  ///< lock-step index, -1 offline
+  // Track position of the vehicle at time_s, as AdhesionEstimate on DDS.
+  std::uint32_t line_id = 0;  ///< line position_m is along, 0 = unknown [-]
+  double position_m = 0.0;    ///< distance along the line, valid unless position_source is none
+  /// Direction of travel by name as TravelDirection: increasing, decreasing, unknown.
+  std::string direction = "unknown";
+  /// Where the position came from by name as PositionSource: none, measured, dead_reckoned.
+  std::string position_source = "none";
+  double position_std_m = 0.0;  ///< standard deviation of position_m
+  double speed_mps = 0.0;       ///< vehicle speed at which mu_max holds
 };
 
 class EstimateWriter {
  public:
   /// Writes the header line.
   explicit EstimateWriter(std::ostream& out);
-  /// Throws std::invalid_argument on a negative axle or a condition or health with ',' or a
-  /// newline.
+  /// Throws std::invalid_argument on a negative axle or a condition, health, direction or
+  /// position_source with ',' or a newline.
   void Write(const EstimateRow& row);
   std::size_t rows_written() const { return rows_; }
 
