@@ -46,6 +46,7 @@ declare -A exe=(
   [record]=services/record/railtwin-record
   [monitor]=services/monitor/railtwin-monitor
   [edge]=services/edge/railtwin-edge
+  [map]=services/map/railtwin-map
 )
 
 units=()

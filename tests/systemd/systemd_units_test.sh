@@ -18,8 +18,9 @@
 #     railtwin-vehicle@loco1 with a CPUAffinity/CPUSchedulingPolicy drop-in runs pinned, FIFO;
 #   - on the control centre railtwin-monitor (site QoS file, --interface 10.20.0.20, --count)
 #     receives axle states and torque commands from the locomotive and adhesion estimates from
-#     the depot; the journal of railtwin-monitor@heartbeat holds the heartbeats of vehicle,
-#     traction, estimator and recorder; the recorder's run file in /var/lib/railtwin/record grows;
+#     the depot, and railtwin-map@site's map of line 4010 (railtwin/adhesion_map); the journal
+#     of railtwin-monitor@heartbeat holds the heartbeats of vehicle, traction, estimator,
+#     recorder and map; the recorder's run file in /var/lib/railtwin/record grows;
 #   - railtwin-traction@badkey (a YAML with an unknown key) exits 2 and is not restarted
 #     (RestartPreventExitStatus=2); railtwin-traction@absent (no YAML) is not started;
 #   - railtwin-shm-clean ran before the services of each host and stays active while they run;
@@ -134,7 +135,7 @@ done
 [[ -x "$systemd_bin" ]] || skip "$systemd_bin not installed"
 command -v fast-discovery-server > /dev/null || skip "fast-discovery-server not installed (fastdds-tools)"
 for e in vehicle/railtwin-vehicle traction/railtwin-traction estimator/railtwin-estimator \
-  record/railtwin-record monitor/railtwin-monitor; do
+  record/railtwin-record monitor/railtwin-monitor map/railtwin-map; do
   [[ -x "$build/services/$e" ]] || { echo "FAIL: $build/services/$e not built"; exit 1; }
 done
 # A cgroup2 hierarchy (unified, or the unified part of a hybrid layout) we may create a cgroup in.
@@ -351,16 +352,28 @@ expect_flow() {
   expect_samples adhesion_estimate 20 "$1"
 }
 expect_flow "started"
+# railtwin-map@site on the control centre fuses the depot's estimates: once it received one, it
+# publishes every chunk of its line 4010 (20 km of 50 m segments) on the site's domain.
+map_out="$dir/control/monitor-adhesion_map.csv"
+inside control /usr/local/bin/railtwin-monitor railtwin/adhesion_map --format csv --count 1 \
+  --timeout 60 --qos-file /etc/railtwin/railtwin_qos.xml --domain "$domain" \
+  --interface "${addr[control]}" > "$map_out" 2> "$map_out.log" ||
+  fail "no railtwin/adhesion_map chunk of railtwin-map@site in 60 s: $(tail -n 5 "$map_out.log")"
+map_line="$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == "line_id") c = i }
+  NR == 2 && c { print $c }' "$map_out")"
+[[ "$map_line" == 4010 ]] ||
+  fail "railtwin/adhesion_map: line_id '$map_line', not 4010: $(head -c 400 "$map_out")"
+echo "  control: railtwin-map@site publishes the map of line 4010"
 
 # The heartbeat monitor unit logs every service's heartbeat (CSV: vehicle_id,service,...).
 end=$((SECONDS + 30))
-for svc in vehicle traction estimator record-loco1; do
+for svc in vehicle traction estimator record-loco1 map; do
   until inside control journalctl -u railtwin-monitor@heartbeat --no-pager -o cat | grep -q ",$svc,"; do
     ((SECONDS < end)) || fail "no heartbeat of $svc in the journal of railtwin-monitor@heartbeat: $(inside control journalctl -u railtwin-monitor@heartbeat --no-pager -n 10)"
     sleep 0.5
   done
 done
-echo "  control: journal of railtwin-monitor@heartbeat has the heartbeats of vehicle, traction, estimator, record-loco1"
+echo "  control: journal of railtwin-monitor@heartbeat has the heartbeats of vehicle, traction, estimator, record-loco1, map"
 # The recorder writes its run file under its StateDirectory.
 run_file="$(inside depot sh -c 'ls /var/lib/railtwin/record/loco1-*Z.csv' 2> /dev/null | head -n 1)"
 [[ -n "$run_file" ]] || fail "depot: no run file in /var/lib/railtwin/record"
