@@ -79,11 +79,11 @@ if(TARGET railtwin_record_safety_test)
   add_dependencies(railtwin_record_safety_test railtwin-replay railtwin-record)
 endif()
 
-# The position fields of AdhesionEstimate in the recorder's estimate CSV, over loopback DDS
-# (domain 165).
+# The position fields of AdhesionEstimate in the recorder's estimate CSV (domain 165) and the
+# map's topics in MCAP (domains 166, 167), over loopback DDS.
 railtwin_test(railtwin_record_estimate_position_test
-  SOURCES test/estimate_position_test.cpp
-  LIBS railtwin::runtime railtwin::io
+  SOURCES test/estimate_position_test.cpp test/map_record_test.cpp
+  LIBS railtwin::runtime railtwin::io railtwin::mcap_msg
   LABELS dds)
 if(TARGET railtwin_record_estimate_position_test)
   target_compile_definitions(railtwin_record_estimate_position_test PRIVATE

@@ -69,7 +69,10 @@ std::uint64_t WallClockNs() {
 
 class Recorder {
  public:
-  Recorder(rt::ServiceContext& ctx, const Cli& cli, bool axle, bool estimates, bool mcap)
+  // map_chunks, warnings: railtwin/adhesion_map (every line) and railtwin/low_adhesion_ahead
+  // (this vehicle), MCAP only.
+  Recorder(rt::ServiceContext& ctx, const Cli& cli, bool axle, bool estimates, bool map_chunks,
+           bool warnings, bool mcap)
       : ctx_(ctx),
         cli_(cli),
         vehicle_(cli.vehicle_id != 0 ? cli.vehicle_id
@@ -106,11 +109,29 @@ class Recorder {
       est_sub_.emplace(ctx.participant(), std::string(rt::topic::kAdhesionEstimate),
                        rt::QosClass::kLockstep, o);
     }
+    // The map's topics with their own QoS (latched): the map as it stands when the recorder
+    // joins, then every chunk and warning as published.
+    if (map_chunks) {
+      rt::Subscriber<msg::AdhesionMap>::Options o;
+      o.inbox_capacity = 1u << 16;
+      o.signal = ctx.signal();
+      o.block_when_full = true;
+      map_sub_.emplace(ctx.participant(), o);
+    }
+    if (warnings) {
+      rt::Subscriber<msg::LowAdhesionAhead>::Options o;
+      o.vehicle_id = vehicle_;
+      o.inbox_capacity = 1u << 16;
+      o.signal = ctx.signal();
+      o.block_when_full = true;
+      warn_sub_.emplace(ctx.participant(), o);
+    }
     if (mcap) {
       // Opened now so that a missing directory fails before anything is received.
       rc::McapSink::Options mo;
       mo.axle_state = axle;
       mo.adhesion_estimate = estimates;
+      mo.map = map_chunks || warnings;
       mo.vehicle_id = vehicle_;
       mo.chunk_size_bytes = cli.mcap_chunk_bytes;
       mo.log_time = rc::ParseLogTimeSource(cli.log_time);
@@ -158,7 +179,9 @@ class Recorder {
   int Run() {
     rt::LogInfo("recording vehicle " + std::to_string(vehicle_) +
                 (axle_sub_ ? " axle_state -> " + run_path_ : std::string()) +
-                (est_sub_ ? " adhesion_estimate -> " + est_path_ : std::string()));
+                (est_sub_ ? " adhesion_estimate -> " + est_path_ : std::string()) +
+                (map_sub_ ? " adhesion_map -> " + out_ : std::string()) +
+                (warn_sub_ ? " low_adhesion_ahead -> " + out_ : std::string()));
     ctx_.SetHealth(rt::ServiceHealth::kRunning);
     const auto start = Clock::now();
     const bool timed = cli_.timeout_s > 0;
@@ -199,7 +222,8 @@ class Recorder {
  private:
   std::size_t Pending() const {
     return (axle_sub_ ? axle_sub_->pending() + batch_sub_->pending() : 0) +
-           (est_sub_ ? est_sub_->pending() : 0);
+           (est_sub_ ? est_sub_->pending() : 0) + (map_sub_ ? map_sub_->pending() : 0) +
+           (warn_sub_ ? warn_sub_->pending() : 0);
   }
 
   void Drain() {
@@ -246,6 +270,20 @@ class Recorder {
         ++received_;
         ++estimates_;
         mcap_->WriteEstimate(e, now_ns);
+      }
+    }
+    if (map_sub_) {
+      for (const auto& m : map_sub_->TakeAll()) {
+        ++received_;
+        ++map_chunks_;
+        mcap_->WriteMap(m, now_ns);
+      }
+    }
+    if (warn_sub_) {
+      for (const auto& w : warn_sub_->TakeAll()) {
+        ++received_;
+        ++warnings_;
+        mcap_->WriteWarning(w, now_ns);
       }
     }
     if (mcap_->restarts() != logged_restarts_) {
@@ -370,7 +408,7 @@ class Recorder {
     std::printf(
         "record summary: samples=%llu messages=%llu axle_states=%llu batches=%llu estimates=%llu "
         "chunks=%u bytes=%llu sequence_gaps=%llu dds_lost=%llu inbox_overflowed=%llu "
-        "source_restarts=%u\n",
+        "source_restarts=%u map_chunks=%llu warnings=%llu\n",
         static_cast<unsigned long long>(received_),
         static_cast<unsigned long long>(st.message_count),
         static_cast<unsigned long long>(axle_messages_),
@@ -379,7 +417,8 @@ class Recorder {
         static_cast<unsigned long long>(mcap_->bytes_written()),
         static_cast<unsigned long long>(mcap_->sequence_gaps()),
         static_cast<unsigned long long>(lost), static_cast<unsigned long long>(overflowed),
-        mcap_->restarts());
+        mcap_->restarts(), static_cast<unsigned long long>(map_chunks_),
+        static_cast<unsigned long long>(warnings_));
     std::fflush(stdout);
   }
 
@@ -394,6 +433,14 @@ class Recorder {
       lost += est_sub_->stats().lost;
       overflowed += est_sub_->stats().overflowed;
     }
+    if (map_sub_) {
+      lost += map_sub_->stats().lost;
+      overflowed += map_sub_->stats().overflowed;
+    }
+    if (warn_sub_) {
+      lost += warn_sub_->stats().lost;
+      overflowed += warn_sub_->stats().overflowed;
+    }
     return {lost, overflowed};
   }
 
@@ -404,6 +451,8 @@ class Recorder {
   std::optional<rt::Subscriber<msg::AxleState>> axle_sub_;
   std::optional<rt::Subscriber<msg::AxleStateBatch>> batch_sub_;
   std::optional<rt::Subscriber<msg::AdhesionEstimate>> est_sub_;
+  std::optional<rt::Subscriber<msg::AdhesionMap>> map_sub_;
+  std::optional<rt::Subscriber<msg::LowAdhesionAhead>> warn_sub_;
   std::string out_;  // --out, or the next free name
   std::string run_path_, est_path_;
   std::optional<io::SafeOutputFile> run_file_, est_file_;
@@ -418,6 +467,7 @@ class Recorder {
   std::uint32_t run_files_ = 0;        // run files written (one per segment)
   std::uint32_t logged_restarts_ = 0;  // MCAP: restarts logged so far
   std::uint64_t received_ = 0, rows_ = 0, estimates_ = 0;
+  std::uint64_t map_chunks_ = 0, warnings_ = 0;  // MCAP: map topics recorded
 };
 
 }  // namespace
@@ -440,7 +490,9 @@ int main(int argc, char** argv) {
                    "mcap");
     app.add_option("--estimates-out", cli.estimates_out,
                    "estimate CSV when both topics are recorded (default OUT.estimates.csv)");
-    app.add_option("--topics", cli.topics, "axle_state, adhesion_estimate (comma separated)")
+    app.add_option("--topics", cli.topics,
+                   "axle_state, adhesion_estimate; with MCAP also adhesion_map, "
+                   "low_adhesion_ahead (comma separated)")
         ->delimiter(',');
     app.add_option("--vehicle-id", cli.vehicle_id, "vehicle to record (default --vehicle, else 1)");
     app.add_option("--count", cli.count, "stop after N samples (all topics), 0 = no limit");
@@ -478,18 +530,32 @@ int main(int argc, char** argv) {
     }
     bool axle = false;
     bool estimates = false;
+    bool map_chunks = false;
+    bool warnings = false;
     for (const auto& t : cli.topics) {
       if (t == "axle_state" || t == rt::topic::kAxleState) {
         axle = true;
       } else if (t == "adhesion_estimate" || t == rt::topic::kAdhesionEstimate) {
         estimates = true;
+      } else if (t == "adhesion_map" || t == rt::topic::kAdhesionMap) {
+        map_chunks = true;
+      } else if (t == "low_adhesion_ahead" || t == rt::topic::kLowAdhesionAhead) {
+        warnings = true;
       } else {
         throw std::invalid_argument("--topics: '" + t +
-                                    "' is not recordable (axle_state, adhesion_estimate)");
+                                    "' is not recordable (axle_state, adhesion_estimate, "
+                                    "adhesion_map, low_adhesion_ahead)");
+      }
+      // The map's topics have no CSV format: only an MCAP recording holds them.
+      if ((map_chunks || warnings) && !mcap) {
+        throw std::invalid_argument("--topics: '" + t +
+                                    "' is recorded only into MCAP (--out FILE.mcap)");
       }
     }
-    if (!axle && !estimates) throw std::invalid_argument("--topics: empty");
-    Recorder recorder(ctx, cli, axle, estimates, mcap);
+    if (!axle && !estimates && !map_chunks && !warnings) {
+      throw std::invalid_argument("--topics: empty");
+    }
+    Recorder recorder(ctx, cli, axle, estimates, map_chunks, warnings, mcap);
     return recorder.Run();
   };
   return rt::RunService(argc, argv, spec);

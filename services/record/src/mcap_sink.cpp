@@ -10,8 +10,8 @@ namespace railtwin::record {
 std::uint64_t PublishTimeNs(double time_s) { return mcap::TimeNs(time_s); }
 
 void McapSink::Options::Validate() const {
-  if (!axle_state && !adhesion_estimate) {
-    throw std::invalid_argument("axle_state = adhesion_estimate = false: nothing to record");
+  if (!axle_state && !adhesion_estimate && !map) {
+    throw std::invalid_argument("axle_state = adhesion_estimate = map = false: nothing to record");
   }
   if (vehicle_id == 0) throw std::invalid_argument("vehicle_id = 0 (ids start at 1)");
   if (chunk_size_bytes == 0) throw std::invalid_argument("chunk_size_bytes = 0");
@@ -103,6 +103,22 @@ void McapSink::WriteEstimate(const msg::AdhesionEstimate& e, std::uint64_t recei
   mcap::EncodeCdr(e, buf_);
   Put(estimate_channel_, "railtwin/adhesion_estimate", mcap::SchemaName<msg::AdhesionEstimate>(),
       static_cast<std::uint32_t>(e.sequence_number()), PublishTimeNs(e.time_s()),
+      ReceiveTime(receive_time_ns));
+}
+
+void McapSink::WriteMap(const msg::AdhesionMap& chunk, std::uint64_t receive_time_ns) {
+  if (!options_.map) throw std::logic_error("adhesion_map is not recorded");
+  mcap::EncodeCdr(chunk, buf_);
+  Put(map_channel_, "railtwin/adhesion_map", mcap::SchemaName<msg::AdhesionMap>(),
+      static_cast<std::uint32_t>(chunk.sequence_number()), PublishTimeNs(chunk.time_s()),
+      ReceiveTime(receive_time_ns));
+}
+
+void McapSink::WriteWarning(const msg::LowAdhesionAhead& warning, std::uint64_t receive_time_ns) {
+  if (!options_.map) throw std::logic_error("low_adhesion_ahead is not recorded");
+  mcap::EncodeCdr(warning, buf_);
+  Put(warning_channel_, "railtwin/low_adhesion_ahead", mcap::SchemaName<msg::LowAdhesionAhead>(),
+      static_cast<std::uint32_t>(warning.sequence_number()), PublishTimeNs(warning.time_s()),
       ReceiveTime(receive_time_ns));
 }
 

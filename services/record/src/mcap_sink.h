@@ -35,7 +35,9 @@ LogTimeSource ParseLogTimeSource(const std::string& text);
 
 /// Writes received samples into an MCAP file: channel `railtwin/axle_state` (schema
 /// railtwin::msg::AxleState), `railtwin/axle_state_batch` (AxleStateBatch, as received: a bulk
-/// replay's batches stay batches) and `railtwin/adhesion_estimate` (AdhesionEstimate). A
+/// replay's batches stay batches), `railtwin/adhesion_estimate` (AdhesionEstimate) and the
+/// rail-condition map's `railtwin/adhesion_map` (AdhesionMap, a chunk of a line; time stamps of
+/// its map time_s) and `railtwin/low_adhesion_ahead` (LowAdhesionAhead) (docs/map.md). A
 /// channel and its schema are written with the channel's first message: a channel that carries
 /// nothing is not in the file. log_time and publish_time: see LogTimeSource (a batch has the
 /// time of its first state; an empty batch the newest sample time written before it, 0 at
@@ -50,6 +52,7 @@ class McapSink {
   struct Options {
     bool axle_state = true;                   ///< channels axle_state and axle_state_batch
     bool adhesion_estimate = true;            ///< channel adhesion_estimate
+    bool map = false;                         ///< channels adhesion_map and low_adhesion_ahead
     std::uint32_t vehicle_id = 1;             ///< stated in the channels' metadata
     std::size_t chunk_size_bytes = 1u << 20;  ///< MCAP chunk bound; see mcap::Writer
     LogTimeSource log_time = LogTimeSource::kSampleTime;  ///< what log_time is
@@ -66,6 +69,9 @@ class McapSink {
   void WriteAxleStates(std::span<const msg::AxleState> take, std::uint64_t receive_time_ns);
   void WriteBatch(const msg::AxleStateBatch& batch, std::uint64_t receive_time_ns);
   void WriteEstimate(const msg::AdhesionEstimate& estimate, std::uint64_t receive_time_ns);
+  /// Throw std::logic_error unless Options::map.
+  void WriteMap(const msg::AdhesionMap& chunk, std::uint64_t receive_time_ns);
+  void WriteWarning(const msg::LowAdhesionAhead& warning, std::uint64_t receive_time_ns);
   /// Writes the open chunk and flushes the file (bounds what a kill can lose).
   void Flush() { writer_.FlushChunk(); }
   /// Finishes the file: last chunk, summary, footer.
@@ -94,6 +100,7 @@ class McapSink {
   Options options_;
   mcap::Writer writer_;
   std::uint16_t axle_channel_ = 0, batch_channel_ = 0, estimate_channel_ = 0;
+  std::uint16_t map_channel_ = 0, warning_channel_ = 0;
   std::uint64_t last_receive_ns_ = 0;
   std::uint64_t last_sample_ns_ = 0;  // newest sample time written
   std::vector<std::uint8_t> buf_;

@@ -281,9 +281,86 @@ TEST(McapSink, KeepsARestartedSourceInOrderOfArrival) {
   EXPECT_EQ(r.channels().at(msgs[8].channel_id).topic, "railtwin/axle_state_batch");
 }
 
+// The rail-condition map's topics: a chunk of line 4010 and a warning, each on its own channel
+// with its IDL type as schema, decoded equal to what was written, stamped with its time_s.
+TEST(McapSink, MapChunksAndWarningsOnTheirOwnChannels) {
+  const std::string path = TempPath("map");
+  msg::AdhesionMap chunk;
+  chunk.line_id(4010);
+  chunk.chunk_index(1);
+  chunk.time_s(120.5);
+  chunk.sequence_number(9);
+  chunk.segment_length_m(50.0);
+  chunk.line_length_m(20000.0);
+  chunk.segment_count(400);
+  for (std::uint32_t i = 256; i < 259; ++i) {
+    msg::MapSegment seg;
+    seg.segment_index(i);
+    seg.has_evidence(i != 257);
+    seg.mu_max(i == 257 ? 0.0 : 0.1 + 0.01 * (i - 256));
+    seg.mu_max_std(0.02);
+    seg.condition(msg::RAIL_LOW_ADHESION);
+    seg.last_evidence_time_s(118.25);
+    seg.vehicle_count(2);
+    seg.pass_count(3);
+    seg.conflict_count(1);
+    chunk.segments().push_back(seg);
+  }
+  msg::LowAdhesionAhead warning;
+  warning.vehicle_id(1);
+  warning.time_s(121.0);
+  warning.sequence_number(4);
+  warning.line_id(4010);
+  warning.position_m(12400.0);
+  warning.direction(msg::TRAVEL_INCREASING);
+  warning.lookahead_m(1200.0);
+  warning.threshold(0.15);
+  warning.warning(true);
+  warning.distance_m(400.0);
+  warning.segment_start_m(12800.0);
+  warning.segment_end_m(12850.0);
+  warning.mu_max(0.1);
+  warning.mu_max_std(0.02);
+  warning.probability_below(0.99);
+  {
+    McapSink sink(path,
+                  McapSink::Options{.axle_state = false, .adhesion_estimate = false, .map = true});
+    sink.WriteMap(chunk, 1000);
+    sink.WriteWarning(warning, 2000);
+    EXPECT_THROW(sink.WriteEstimate(msg::AdhesionEstimate{}, 3000), std::logic_error);
+    sink.Close();
+  }
+  mcap::Reader r(path);
+  const std::vector<mcap::Message> msgs = ReadAll(r);
+  EXPECT_FALSE(r.truncated());
+  ASSERT_EQ(msgs.size(), 2u);
+  ASSERT_EQ(r.channels().size(), 2u);
+  const mcap::Channel& map_channel = r.channels().at(msgs[0].channel_id);
+  const mcap::Channel& warning_channel = r.channels().at(msgs[1].channel_id);
+  EXPECT_EQ(map_channel.topic, "railtwin/adhesion_map");
+  EXPECT_EQ(warning_channel.topic, "railtwin/low_adhesion_ahead");
+  EXPECT_EQ(r.schemas().at(map_channel.schema_id).name, "railtwin::msg::AdhesionMap");
+  EXPECT_EQ(r.schemas().at(warning_channel.schema_id).name, "railtwin::msg::LowAdhesionAhead");
+  msg::AdhesionMap chunk_read;
+  mcap::DecodeCdr(msgs[0].data, chunk_read);
+  EXPECT_TRUE(chunk_read == chunk);
+  EXPECT_EQ(chunk_read.segments().size(), 3u);
+  msg::LowAdhesionAhead warning_read;
+  mcap::DecodeCdr(msgs[1].data, warning_read);
+  EXPECT_TRUE(warning_read == warning);
+  EXPECT_EQ(msgs[0].log_time_ns, 120'500'000'000u);
+  EXPECT_EQ(msgs[0].publish_time_ns, 1000u);
+  EXPECT_EQ(msgs[0].sequence, 9u);
+  EXPECT_EQ(msgs[1].log_time_ns, 121'000'000'000u);
+  EXPECT_EQ(msgs[1].sequence, 4u);
+  std::filesystem::remove(path);
+}
+
 TEST(McapSink, OptionsAreValidated) {
   EXPECT_THROW(McapSink::Options({.axle_state = false, .adhesion_estimate = false}).Validate(),
                std::invalid_argument);
+  EXPECT_NO_THROW(
+      McapSink::Options({.axle_state = false, .adhesion_estimate = false, .map = true}).Validate());
   EXPECT_THROW(McapSink::Options({.vehicle_id = 0}).Validate(), std::invalid_argument);
   EXPECT_THROW(McapSink::Options({.restarts = {.jump_s = 0.0}}).Validate(), std::invalid_argument);
   EXPECT_THROW(McapSink("/nonexistent-dir/x.mcap", {}), std::runtime_error);
