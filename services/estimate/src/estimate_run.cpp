@@ -292,6 +292,9 @@ EstimateSummary RunEstimate(const EstimateOptions& opt, std::ostream& log) {
   if (opt.start_line_id != 0) {
     start.direction = ParseDirection(opt.start_direction, "start_direction");
     start.Validate();
+  } else if (opt.start_position_m != 0.0) {
+    throw std::invalid_argument("start_position_m = " + io::FormatNumber(opt.start_position_m) +
+                                " without start_line_id: on no line");
   }
   const bool measured_position = reader.layout().position;
   estimator_service::PositionTracker tracker(measured_position ? estimator_service::TrackStart{}

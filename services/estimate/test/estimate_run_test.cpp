@@ -253,6 +253,37 @@ TEST(EstimateRun, WithoutPositionColumnDeadReckonedOrNone) {
   opt.start_direction = "sideways";
   opt.out_path = (dir / "bad.csv").string();
   EXPECT_THROW(RunEstimate(opt, log), std::invalid_argument);
+  opt.start_direction = "increasing";
+  opt.start_line_id = 0;  // a position on no line
+  EXPECT_THROW(RunEstimate(opt, log), std::invalid_argument);
+  fs::remove_all(dir);
+}
+
+// The line of a position column is a positive integer, its direction increasing or decreasing:
+// anything else is an error naming the file and the metadata key.
+TEST(EstimateRun, BadTrackMetadataNamesTheKey) {
+  const fs::path dir = TempDir();
+  for (const auto& [key, value] : std::vector<std::pair<std::string, std::string>>{
+           {"line_id", "0"}, {"line_id", "-4"}, {"line_id", "40x"}, {"direction", "up"}}) {
+    {
+      std::ofstream o(dir / "run.csv");
+      o << "# " << key << ": " << value
+        << "\ntime_s,position_m,axle1_speed_radps,axle1_torque_Nm\n0,10,10,100\n";
+    }
+    EstimateOptions opt;
+    opt.run_path = (dir / "run.csv").string();
+    opt.out_path = (dir / "est.csv").string();
+    opt.vehicle = "re460";
+    std::ostringstream log;
+    try {
+      RunEstimate(opt, log);
+      ADD_FAILURE() << key << ": " << value << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(opt.run_path + ": metadata " + key + " = '" + value),
+                std::string::npos)
+          << e.what();
+    }
+  }
   fs::remove_all(dir);
 }
 
