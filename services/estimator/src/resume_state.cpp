@@ -32,6 +32,10 @@ double ReadNum(const json& obj, const char* key) {
   return v.get<double>();
 }
 
+double ReadOptionalNum(const json& obj, const char* key) {
+  return obj.contains(key) ? ReadNum(obj, key) : std::numeric_limits<double>::quiet_NaN();
+}
+
 }  // namespace
 
 std::string StateFileToJson(const StateFile& file) {
@@ -66,6 +70,11 @@ std::string StateFileToJson(const StateFile& file) {
     e["excitation"] = Num(s.excitation);
     e["excitation_spread"] = Num(s.excitation_spread);
     e["creep_reach"] = Num(s.creep_reach);
+    e["mu_peak"] = Num(s.mu_peak);
+    e["mu_peak_age_s"] = Num(s.mu_peak_age_s);
+    e["bound_noise_std"] = Num(s.bound_noise_std);
+    e["mismatch_std"] = Num(s.mismatch_std);
+    e["residual_rms"] = Num(s.residual_rms);
     list.push_back(e);
   }
   doc["vehicles"] = list;
@@ -126,6 +135,13 @@ StateFile ParseStateFile(const std::string& text) {
       s.excitation = ReadNum(e, "excitation");
       s.excitation_spread = ReadNum(e, "excitation_spread");
       s.creep_reach = ReadNum(e, "creep_reach");
+      // The posterior's memories: absent from files written before they were kept (NaN, and
+      // Resume() rebuilds the bound from the excitation as it did then).
+      s.mu_peak = ReadOptionalNum(e, "mu_peak");
+      s.mu_peak_age_s = ReadOptionalNum(e, "mu_peak_age_s");
+      s.bound_noise_std = ReadOptionalNum(e, "bound_noise_std");
+      s.mismatch_std = ReadOptionalNum(e, "mismatch_std");
+      s.residual_rms = ReadOptionalNum(e, "residual_rms");
       f.vehicles.push_back(v);
     }
     return f;

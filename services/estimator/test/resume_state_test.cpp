@@ -49,6 +49,11 @@ StateFile Example() {
   s.excitation = 0.97;
   s.excitation_spread = 0.05;
   s.creep_reach = 1.3;
+  s.mu_peak = 0.3561;
+  s.mu_peak_age_s = 0.75;
+  s.bound_noise_std = 0.0031;
+  s.mismatch_std = 0.0052;
+  s.residual_rms = 0.0067;
   f.vehicles.push_back(v);
   v.vehicle_id = 9;
   v.state.has_covariance = false;
@@ -84,8 +89,39 @@ TEST(EstimatorStateFile, RoundTripKeepsEveryFieldBitForBit) {
     EXPECT_EQ(b.excitation, a.excitation);
     EXPECT_EQ(b.excitation_spread, a.excitation_spread);
     EXPECT_EQ(b.creep_reach, a.creep_reach);
+    EXPECT_EQ(b.mu_peak, a.mu_peak);
+    EXPECT_EQ(b.mu_peak_age_s, a.mu_peak_age_s);
+    EXPECT_EQ(b.bound_noise_std, a.bound_noise_std);
+    EXPECT_EQ(b.mismatch_std, a.mismatch_std);
+    EXPECT_EQ(b.residual_rms, a.residual_rms);
     EXPECT_EQ(b.Validate(), "");
   }
+}
+
+TEST(EstimatorStateFile, FileWithoutThePosteriorMemoriesStillResumes) {
+  // A state file written before the held bound and the noise and mismatch estimates were
+  // kept: those fields are absent, read as NaN (not given), and the state is valid.
+  std::string text = StateFileToJson(Example());
+  for (const char* key :
+       {"mu_peak_age_s", "mu_peak", "bound_noise_std", "mismatch_std", "residual_rms"}) {
+    const std::string field = std::string("\"") + key + "\"";
+    for (std::size_t at = text.find(field); at != std::string::npos; at = text.find(field)) {
+      const std::size_t end = text.find('\n', at);
+      ASSERT_NE(end, std::string::npos);
+      text.erase(at, end - at + 1);
+    }
+  }
+  ASSERT_EQ(text.find("mu_peak"), std::string::npos) << text;
+  const StateFile g = ParseStateFile(text);
+  ASSERT_EQ(g.vehicles.size(), 2u);
+  const estimator::ResumeState& b = g.vehicles[0].state;
+  EXPECT_TRUE(std::isnan(b.mu_peak));
+  EXPECT_TRUE(std::isnan(b.mu_peak_age_s));
+  EXPECT_TRUE(std::isnan(b.bound_noise_std));
+  EXPECT_TRUE(std::isnan(b.mismatch_std));
+  EXPECT_TRUE(std::isnan(b.residual_rms));
+  EXPECT_EQ(b.excitation, 0.97);
+  EXPECT_EQ(b.Validate(), "");
 }
 
 TEST(EstimatorStateFile, AtomicWriteReplacesTheFileAndLeavesNoTemporary) {

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <span>
 #include <stdexcept>
+#include <utility>
 
 #include "railtwin/twin/validate.h"
 
@@ -815,6 +816,16 @@ std::string ResumeState::Validate() const {
   if (!(std::isfinite(creep_reach) && creep_reach >= 0.0)) {
     return bad("creep_reach", creep_reach, "(must be finite and >= 0)");
   }
+  const std::pair<const char*, double> optional[] = {{"mu_peak", mu_peak},
+                                                     {"mu_peak_age_s", mu_peak_age_s},
+                                                     {"bound_noise_std", bound_noise_std},
+                                                     {"mismatch_std", mismatch_std},
+                                                     {"residual_rms", residual_rms}};
+  for (const auto& [field, v] : optional) {
+    if (!(std::isnan(v) || (std::isfinite(v) && v >= 0.0))) {
+      return bad(field, v, "(must be >= 0 or NaN)");
+    }
+  }
   return {};
 }
 
@@ -846,11 +857,25 @@ ResumeResult WheelRailEstimator::Resume(const ResumeState& state, double elapsed
   fit_mu_max_ = opt.mu_max;
   fit_creep_opt_ = opt.creep_opt;
   excite_ = state.excitation;
-  peak_mu_ = state.excitation * fit_mu_max_;
+  // The held bound as it was (where the state has it; a latched estimate has only the
+  // excitation relative to μ_max), older by the time elapsed: it ages like the fit
+  // (BoundAgeStd). Rebuilt from the excitation instead, the bound would move (the excitation
+  // is the highest datum relative to the μ_max of its time, decaying; the bound an order
+  // statistic of the axles' peaks, ageing), and with it the fit's weight w1 and the published
+  // posterior, though no datum has come in.
+  const bool has_peak = std::isfinite(state.mu_peak) && std::isfinite(state.mu_peak_age_s);
+  peak_mu_ = has_peak ? state.mu_peak : state.excitation * fit_mu_max_;
+  peak_mu_age_s_ = (has_peak ? state.mu_peak_age_s : 0.0) + elapsed_s;
   axle_peak_.fill(peak_mu_);
-  // The bound is as old as the state: it ages like the fit (BoundAgeStd).
-  peak_mu_age_s_ = elapsed_s;
-  axle_peak_age_s_.fill(elapsed_s);
+  axle_peak_age_s_.fill(peak_mu_age_s_);
+  // The noise of the data and the model mismatch the innovations showed: they widen the bound
+  // and the fit's σ; restarted at 0 the first estimate would be narrower and its weights
+  // different from the last one before.
+  bound_noise_var_ =
+      std::isfinite(state.bound_noise_std) ? std::pow(state.bound_noise_std, 2) : 0.0;
+  mismatch_var_ = std::isfinite(state.mismatch_std) ? std::pow(state.mismatch_std, 2) : 0.0;
+  residual_ms_ = std::isfinite(state.residual_rms) ? std::pow(state.residual_rms, 2) : 0.0;
+  residual_var_ = mismatch_var_;
   // The creep reach is relative to the optimal creepage the estimate reported, where given
   // (it depends on the speed, which a latched estimate does not carry).
   const double s_ref =
@@ -885,6 +910,11 @@ ResumeState WheelRailEstimator::Snapshot() const {
   s.excitation_spread =
       fit_mu_max_ > 0.0 ? std::sqrt(std::max(spread_var_, 0.0)) / fit_mu_max_ : 0.0;
   s.creep_reach = fit_creep_opt_ > 0.0 ? peak_creep_ / fit_creep_opt_ : 0.0;
+  s.mu_peak = peak_mu_;
+  s.mu_peak_age_s = peak_mu_age_s_;
+  s.bound_noise_std = std::sqrt(std::max(bound_noise_var_, 0.0));
+  s.mismatch_std = std::sqrt(std::max(mismatch_var_, 0.0));
+  s.residual_rms = std::sqrt(std::max(residual_ms_, 0.0));
   return s;
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "plant.h"
@@ -117,6 +118,72 @@ TEST(EstimatorResume, UncertaintyGrowsWithTheTimeSinceTheStateAndTheFitIsKept) {
       EXPECT_GT(first.mu_max_std * first.mu_max_std, previous_var) << elapsed;
     }
     previous_var = first.mu_max_std * first.mu_max_std;
+  }
+}
+
+// A restart continues the published estimate (latched knowledge, docs/estimator.md "Resume"):
+// resumed at once from a snapshot (no time elapsed, so no re-inflation), an estimator publishes
+// what the one that took the snapshot published last: the same fit, the same held bound, the
+// same noise and mismatch estimates, so the same posterior and health. Only its wheelset and
+// speed filters restart (the fit's μ_max is evaluated at the restarted speed): 0.005 in μ_max
+// and 10 % + 0.001 in σ for that. Over the rail conditions, with and without a reference speed,
+// with traction that reaches the peak and with traction that stops short of it, at several
+// instants of the run (the held peaks and the excitation apart most early in a run). Before the
+// posterior's memories were kept the bound was rebuilt from the excitation and the noise and
+// mismatch estimates restarted at 0: the bound moved by up to 0.02 and σ by up to 60 %.
+TEST(EstimatorResume, PublishedEstimateContinuesAcrossARestart) {
+  const EstimatorVehicle veh = PlantVehicle();
+  struct Case {
+    const char* rail;
+    bool reference;
+    double torque_max_Nm;  // 22 kN m on wet rail: the data stop below the knee of the peak
+  };
+  const Case cases[] = {{"dry", true, 1e9},
+                        {"wet", true, 1e9},
+                        {"wet", false, 1e9},
+                        {"wet", true, 22000.0},
+                        {"wet", false, 22000.0}};
+  for (const Case& c : cases) {
+    PlantConfig pc;
+    pc.rail = pc.rail_after = contact::NamedParameterSet(c.rail);
+    pc.speed_mps = 60.0 / 3.6;
+    pc.duration_s = 7.0;
+    pc.reference = c.reference;
+    pc.torque_max_Nm = c.torque_max_Nm;
+    const auto run = RunPlant(veh, pc);
+    for (double split : {1.5, 2.0, 3.0, 4.0, 6.0}) {
+      SCOPED_TRACE(std::string(c.rail) + (c.reference ? " with" : " without") +
+                   " reference, torque up to " + std::to_string(c.torque_max_Nm) +
+                   " N m, snapshot at " + std::to_string(split) + " s");
+      // The snapshot right after an estimate was published (every output_period_s), so that
+      // the last estimate and the snapshot describe the same data.
+      WheelRailEstimator before(veh, PlantEstimatorConfig());
+      double prev_mu = kNoValue, next_s = 1e9;
+      for (std::size_t k = 0; k + 1 < run.size(); ++k) {
+        const Estimate& e = before.Update(run[k].sample);
+        const bool published = !(e.mu_max == prev_mu);
+        prev_mu = e.mu_max;
+        if (published && run[k].sample.time_s >= split) {
+          next_s = run[k + 1].sample.time_s;
+          break;
+        }
+      }
+      const Estimate last = before.estimate();
+      WheelRailEstimator resumed(veh, PlantEstimatorConfig());
+      const ResumeResult rr = resumed.Resume(before.Snapshot(), 0.0);
+      ASSERT_TRUE(rr.resumed) << rr.reason;
+      const Estimate first = Feed(resumed, run, next_s, 1e9);
+      std::printf(
+          "%s ref %d torque %.0f split %.1f s: before %.4f +- %.4f (%s, w1 %.2f, bound %.4f); "
+          "resumed %.4f +- %.4f (%s, w1 %.2f, bound %.4f)\n",
+          c.rail, c.reference, c.torque_max_Nm, split, last.mu_max, last.mu_max_std,
+          HealthName(last.health), last.fit_weight, last.mu_bound, first.mu_max, first.mu_max_std,
+          HealthName(first.health), first.fit_weight, first.mu_bound);
+      EXPECT_LE(std::fabs(first.mu_max - last.mu_max), 0.005);
+      EXPECT_LE(std::fabs(first.mu_max_std - last.mu_max_std), 0.1 * last.mu_max_std + 1e-3);
+      EXPECT_EQ(first.health, last.health);
+      EXPECT_NEAR(first.mu_bound, last.mu_bound, 1e-3);
+    }
   }
 }
 

@@ -205,7 +205,9 @@ struct Estimate {
 /// `excitation`, `excitation_spread` and `creep_reach` as the health rules' memories (0: the
 /// resumed fit must be excited again before it is reported, as after a cold start), turned back
 /// into held peaks with `creep_opt` (the creep reach's reference, where given) and the fit's
-/// μ_max at `vehicle_speed_mps` (20 m/s where unknown). `time_s`, `mu_max` and `mu_max_std`
+/// μ_max at `vehicle_speed_mps` (20 m/s where unknown); the held bound, its age and the noise
+/// and mismatch estimates as they were (`mu_peak` ...), where given, so that the published
+/// posterior continues where it was. `time_s`, `mu_max` and `mu_max_std`
 /// are not used by Resume() (μ_max and s_opt follow from θ and its covariance at the next
 /// sample's speed); they are checked and are there for the caller's log and staleness rules.
 struct ResumeState {
@@ -221,6 +223,14 @@ struct ResumeState {
   double excitation = 0.0;                             ///< Estimate::excitation [-], >= 0
   double excitation_spread = 0.0;                      ///< Estimate::excitation_spread [-], >= 0
   double creep_reach = 0.0;                            ///< Estimate::creep_reach [-], >= 0
+  /// The posterior's own memories (Snapshot() gives them; NaN: not given, as in a latched
+  /// AdhesionEstimate or an older state file, then the bound is excitation · μ_max and the
+  /// noise and mismatch estimates start at 0 as after a cold start):
+  double mu_peak = kNoValue;          ///< held peak μ_used behind the bound [-], >= 0 or NaN
+  double mu_peak_age_s = kNoValue;    ///< its age at time_s [s], >= 0 or NaN
+  double bound_noise_std = kNoValue;  ///< short-term scatter of the axles' μ_used [-]
+  double mismatch_std = kNoValue;     ///< model mismatch of a datum [-], >= 0 or NaN
+  double residual_rms = kNoValue;     ///< Estimate::residual_rms [-], >= 0 or NaN
 
   /// Empty when valid, else "ResumeState.<field> = <value> (<rule>)" for the first bad field:
   /// non-finite or out-of-bounds parameters (the estimator's valid set: μ0 in [0.02, 1],
