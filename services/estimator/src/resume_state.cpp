@@ -75,6 +75,7 @@ std::string StateFileToJson(const StateFile& file) {
     e["bound_noise_std"] = Num(s.bound_noise_std);
     e["mismatch_std"] = Num(s.mismatch_std);
     e["residual_rms"] = Num(s.residual_rms);
+    e["fit_weight"] = Num(s.fit_weight);
     list.push_back(e);
   }
   doc["vehicles"] = list;
@@ -142,6 +143,7 @@ StateFile ParseStateFile(const std::string& text) {
       s.bound_noise_std = ReadOptionalNum(e, "bound_noise_std");
       s.mismatch_std = ReadOptionalNum(e, "mismatch_std");
       s.residual_rms = ReadOptionalNum(e, "residual_rms");
+      s.fit_weight = ReadOptionalNum(e, "fit_weight");
       f.vehicles.push_back(v);
     }
     return f;

@@ -54,6 +54,7 @@ StateFile Example() {
   s.bound_noise_std = 0.0031;
   s.mismatch_std = 0.0052;
   s.residual_rms = 0.0067;
+  s.fit_weight = 0.93;
   f.vehicles.push_back(v);
   v.vehicle_id = 9;
   v.state.has_covariance = false;
@@ -94,6 +95,7 @@ TEST(EstimatorStateFile, RoundTripKeepsEveryFieldBitForBit) {
     EXPECT_EQ(b.bound_noise_std, a.bound_noise_std);
     EXPECT_EQ(b.mismatch_std, a.mismatch_std);
     EXPECT_EQ(b.residual_rms, a.residual_rms);
+    EXPECT_EQ(b.fit_weight, a.fit_weight);
     EXPECT_EQ(b.Validate(), "");
   }
 }
@@ -102,8 +104,8 @@ TEST(EstimatorStateFile, FileWithoutThePosteriorMemoriesStillResumes) {
   // A state file written before the held bound and the noise and mismatch estimates were
   // kept: those fields are absent, read as NaN (not given), and the state is valid.
   std::string text = StateFileToJson(Example());
-  for (const char* key :
-       {"mu_peak_age_s", "mu_peak", "bound_noise_std", "mismatch_std", "residual_rms"}) {
+  for (const char* key : {"mu_peak_age_s", "mu_peak", "bound_noise_std", "mismatch_std",
+                          "residual_rms", "fit_weight"}) {
     const std::string field = std::string("\"") + key + "\"";
     for (std::size_t at = text.find(field); at != std::string::npos; at = text.find(field)) {
       const std::size_t end = text.find('\n', at);
@@ -120,6 +122,7 @@ TEST(EstimatorStateFile, FileWithoutThePosteriorMemoriesStillResumes) {
   EXPECT_TRUE(std::isnan(b.bound_noise_std));
   EXPECT_TRUE(std::isnan(b.mismatch_std));
   EXPECT_TRUE(std::isnan(b.residual_rms));
+  EXPECT_TRUE(std::isnan(b.fit_weight));
   EXPECT_EQ(b.excitation, 0.97);
   EXPECT_EQ(b.Validate(), "");
 }

@@ -172,6 +172,8 @@ void WheelRailEstimator::Reset() {
   residual_var_ = 0.0;
   bound_noise_var_ = 0.0;
   samples_used_ = 0;
+  fit_weight_ = kNoValue;
+  fit_evidence_ = true;
   fit_mu_max_ = 0.0;
   fit_creep_opt_ = 0.0;
   ident_acc_s_ = 0.0;
@@ -356,6 +358,7 @@ void WheelRailEstimator::ChangeDetected() {
   excite_ = fit_mu_max_ > 0.0 ? peak_mu_ / fit_mu_max_ : 0.0;
   cusum_pos_ = cusum_neg_ = 0.0;
   samples_used_ = 0;
+  fit_evidence_ = true;
   ++est_.counters.changes_detected;
 }
 
@@ -504,6 +507,7 @@ void WheelRailEstimator::Identify(double dt) {
     }
     if (outlier || !fit_datum) continue;
     ++samples_used_;
+    fit_evidence_ = true;
     for (std::size_t a = 0; a < n; ++a) th_[a] += PH[a] / S * nu;
     for (std::size_t a = 0; a < n; ++a) {
       for (std::size_t b = 0; b < n; ++b) pth_[a * n + b] -= PH[a] * PH[b] / S;
@@ -639,10 +643,21 @@ void WheelRailEstimator::RefreshOutputs() {
                              bound_std, config_.mu_max_lower, config_.mu_max_upper);
   const MuMaxPosterior post0(kNoValue, 1.0, est_.mu_bound, bound_std, config_.mu_max_lower,
                              config_.mu_max_upper);
+  // The weight is evidence from the data about where they lie on the fitted curve: it is
+  // re-evaluated when data have entered the fit (or a change restarted it), and held while
+  // none do (a pause in the data, a restart resumed from a snapshot). Time alone does not make
+  // a located peak unlocated: it widens the fit and the bound (the random walk, BoundAgeStd),
+  // which post1 carries; re-evaluated with those grown σ, w1 would fall and the mixture with
+  // the wide H0 would throw the held fit away within a second (0.2305 ± 0.0070 -> 0.249 ±
+  // 0.049 after a 0.67 s pause on wet rail).
   double w1 = 0.0;
   if (has_data && m0 > 0.0) {
-    const double su = std::sqrt(bound_std * bound_std + fit_var) / m0;
-    w1 = NormalCdf((est_.mu_bound / m0 - config_.fit_use_knee) / su);
+    if (fit_evidence_ || !std::isfinite(fit_weight_)) {
+      const double su = std::sqrt(bound_std * bound_std + fit_var) / m0;
+      fit_weight_ = NormalCdf((est_.mu_bound / m0 - config_.fit_use_knee) / su);
+      fit_evidence_ = false;
+    }
+    w1 = fit_weight_;
   }
   est_.fit_weight = w1;
   est_.mu_max = w1 * post1.mean() + (1.0 - w1) * post0.mean();
@@ -821,6 +836,9 @@ std::string ResumeState::Validate() const {
                                                      {"bound_noise_std", bound_noise_std},
                                                      {"mismatch_std", mismatch_std},
                                                      {"residual_rms", residual_rms}};
+  if (!(std::isnan(fit_weight) || (fit_weight >= 0.0 && fit_weight <= 1.0))) {
+    return bad("fit_weight", fit_weight, "(must be in [0, 1] or NaN)");
+  }
   for (const auto& [field, v] : optional) {
     if (!(std::isnan(v) || (std::isfinite(v) && v >= 0.0))) {
       return bad(field, v, "(must be >= 0 or NaN)");
@@ -876,6 +894,9 @@ ResumeResult WheelRailEstimator::Resume(const ResumeState& state, double elapsed
   mismatch_var_ = std::isfinite(state.mismatch_std) ? std::pow(state.mismatch_std, 2) : 0.0;
   residual_ms_ = std::isfinite(state.residual_rms) ? std::pow(state.residual_rms, 2) : 0.0;
   residual_var_ = mismatch_var_;
+  // The fit's weight as it was (RefreshOutputs: held until data come in), else evaluated anew.
+  fit_weight_ = std::isfinite(state.fit_weight) ? state.fit_weight : kNoValue;
+  fit_evidence_ = !std::isfinite(fit_weight_);
   // The creep reach is relative to the optimal creepage the estimate reported, where given
   // (it depends on the speed, which a latched estimate does not carry).
   const double s_ref =
@@ -915,6 +936,7 @@ ResumeState WheelRailEstimator::Snapshot() const {
   s.bound_noise_std = std::sqrt(std::max(bound_noise_var_, 0.0));
   s.mismatch_std = std::sqrt(std::max(mismatch_var_, 0.0));
   s.residual_rms = std::sqrt(std::max(residual_ms_, 0.0));
+  s.fit_weight = fit_weight_;
   return s;
 }
 

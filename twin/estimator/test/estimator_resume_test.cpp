@@ -131,6 +131,11 @@ TEST(EstimatorResume, UncertaintyGrowsWithTheTimeSinceTheStateAndTheFitIsKept) {
 // instants of the run (the held peaks and the excitation apart most early in a run). Before the
 // posterior's memories were kept the bound was rebuilt from the excitation and the noise and
 // mismatch estimates restarted at 0: the bound moved by up to 0.02 and σ by up to 60 %.
+// After a pause of 0.666 s (the age of the state in a kill -9 of tests/faults) the fit is held
+// and σ² has grown by no more than the re-inflation allows: (walk_mu0 · μ_max/μ0)² ≈ 0.0013
+// per second through μ0, bounded with the other parameters' walks by 0.002 per second (as in
+// tests/faults), 1e-4 for the grid and the speed's restart. With the fit's weight
+// re-evaluated from the grown σ instead of held, σ went from 0.007 to 0.049 on wet rail.
 TEST(EstimatorResume, PublishedEstimateContinuesAcrossARestart) {
   const EstimatorVehicle veh = PlantVehicle();
   struct Case {
@@ -169,20 +174,32 @@ TEST(EstimatorResume, PublishedEstimateContinuesAcrossARestart) {
         }
       }
       const Estimate last = before.estimate();
-      WheelRailEstimator resumed(veh, PlantEstimatorConfig());
-      const ResumeResult rr = resumed.Resume(before.Snapshot(), 0.0);
-      ASSERT_TRUE(rr.resumed) << rr.reason;
-      const Estimate first = Feed(resumed, run, next_s, 1e9);
-      std::printf(
-          "%s ref %d torque %.0f split %.1f s: before %.4f +- %.4f (%s, w1 %.2f, bound %.4f); "
-          "resumed %.4f +- %.4f (%s, w1 %.2f, bound %.4f)\n",
-          c.rail, c.reference, c.torque_max_Nm, split, last.mu_max, last.mu_max_std,
-          HealthName(last.health), last.fit_weight, last.mu_bound, first.mu_max, first.mu_max_std,
-          HealthName(first.health), first.fit_weight, first.mu_bound);
-      EXPECT_LE(std::fabs(first.mu_max - last.mu_max), 0.005);
-      EXPECT_LE(std::fabs(first.mu_max_std - last.mu_max_std), 0.1 * last.mu_max_std + 1e-3);
-      EXPECT_EQ(first.health, last.health);
-      EXPECT_NEAR(first.mu_bound, last.mu_bound, 1e-3);
+      for (double pause_s : {0.0, 0.666}) {
+        WheelRailEstimator resumed(veh, PlantEstimatorConfig());
+        const ResumeResult rr = resumed.Resume(before.Snapshot(), pause_s);
+        ASSERT_TRUE(rr.resumed) << rr.reason;
+        const Estimate first = Feed(resumed, run, next_s, 1e9);
+        std::printf(
+            "%s ref %d torque %.0f split %.1f s pause %.3f s: before %.4f +- %.4f (%s, w1 %.2f, "
+            "bound %.4f); resumed %.4f +- %.4f (%s, w1 %.2f, bound %.4f)\n",
+            c.rail, c.reference, c.torque_max_Nm, split, pause_s, last.mu_max, last.mu_max_std,
+            HealthName(last.health), last.fit_weight, last.mu_bound, first.mu_max, first.mu_max_std,
+            HealthName(first.health), first.fit_weight, first.mu_bound);
+        if (pause_s == 0.0) {
+          EXPECT_LE(std::fabs(first.mu_max - last.mu_max), 0.005);
+          EXPECT_LE(std::fabs(first.mu_max_std - last.mu_max_std), 0.1 * last.mu_max_std + 1e-3);
+          EXPECT_EQ(first.health, last.health);
+          EXPECT_NEAR(first.mu_bound, last.mu_bound, 1e-3);
+          EXPECT_NEAR(first.fit_weight, last.fit_weight, 0.01);
+        } else if (last.health == Health::kOk) {
+          // After a pause (the kill -9 of tests/faults): held, σ² grown at the stated rate.
+          EXPECT_LE(std::fabs(first.mu_max - last.mu_max), 0.03) << pause_s;
+          EXPECT_LE(std::fabs(first.mu_max - last.mu_max), 2.0 * first.mu_max_std) << pause_s;
+          EXPECT_LE(first.mu_max_std * first.mu_max_std,
+                    last.mu_max_std * last.mu_max_std + 0.002 * pause_s + 1e-4)
+              << pause_s;
+        }
+      }
     }
   }
 }

@@ -231,6 +231,7 @@ struct ResumeState {
   double bound_noise_std = kNoValue;  ///< short-term scatter of the axles' μ_used [-]
   double mismatch_std = kNoValue;     ///< model mismatch of a datum [-], >= 0 or NaN
   double residual_rms = kNoValue;     ///< Estimate::residual_rms [-], >= 0 or NaN
+  double fit_weight = kNoValue;       ///< Estimate::fit_weight [-], in [0, 1] or NaN
 
   /// Empty when valid, else "ResumeState.<field> = <value> (<rule>)" for the first bad field:
   /// non-finite or out-of-bounds parameters (the estimator's valid set: μ0 in [0.02, 1],
@@ -327,8 +328,10 @@ class WheelRailEstimator {
   double residual_var_ = 0.0;                 // innovation variance beyond HPH' [-²]
   double bound_noise_var_ = 0.0;              // short-term scatter of the axles' μ_used [-²]
   std::uint64_t samples_used_ = 0;
-  double since_change_s_ = 1e9;                      // time since the last detected change [s]
-  double peak_mu_age_s_ = 0.0;                       // age of the held bound peak_mu_ [s]
+  double fit_weight_ = kNoValue;  // w1, held while no data enter the fit (RefreshOutputs)
+  bool fit_evidence_ = true;      // data entered the fit since w1 was evaluated
+  double since_change_s_ = 1e9;   // time since the last detected change [s]
+  double peak_mu_age_s_ = 0.0;    // age of the held bound peak_mu_ [s]
   std::array<double, kMaxAxles> axle_peak_{};        // per-axle held peak of μ_used [-]
   std::array<double, kMaxAxles> axle_peak_age_s_{};  // and its age [s]
   double fit_mu_max_ = 0.0;  // μ_max and s_opt of the current fit (before health rules)
