@@ -5,6 +5,7 @@
 #include <numbers>
 #include <span>
 #include <stdexcept>
+#include <utility>
 
 #include "railtwin/twin/validate.h"
 
@@ -171,6 +172,8 @@ void WheelRailEstimator::Reset() {
   residual_var_ = 0.0;
   bound_noise_var_ = 0.0;
   samples_used_ = 0;
+  fit_weight_ = kNoValue;
+  fit_evidence_ = true;
   fit_mu_max_ = 0.0;
   fit_creep_opt_ = 0.0;
   ident_acc_s_ = 0.0;
@@ -355,6 +358,7 @@ void WheelRailEstimator::ChangeDetected() {
   excite_ = fit_mu_max_ > 0.0 ? peak_mu_ / fit_mu_max_ : 0.0;
   cusum_pos_ = cusum_neg_ = 0.0;
   samples_used_ = 0;
+  fit_evidence_ = true;
   ++est_.counters.changes_detected;
 }
 
@@ -503,6 +507,7 @@ void WheelRailEstimator::Identify(double dt) {
     }
     if (outlier || !fit_datum) continue;
     ++samples_used_;
+    fit_evidence_ = true;
     for (std::size_t a = 0; a < n; ++a) th_[a] += PH[a] / S * nu;
     for (std::size_t a = 0; a < n; ++a) {
       for (std::size_t b = 0; b < n; ++b) pth_[a * n + b] -= PH[a] * PH[b] / S;
@@ -638,10 +643,21 @@ void WheelRailEstimator::RefreshOutputs() {
                              bound_std, config_.mu_max_lower, config_.mu_max_upper);
   const MuMaxPosterior post0(kNoValue, 1.0, est_.mu_bound, bound_std, config_.mu_max_lower,
                              config_.mu_max_upper);
+  // The weight is evidence from the data about where they lie on the fitted curve: it is
+  // re-evaluated when data have entered the fit (or a change restarted it), and held while
+  // none do (a pause in the data, a restart resumed from a snapshot). Time alone does not make
+  // a located peak unlocated: it widens the fit and the bound (the random walk, BoundAgeStd),
+  // which post1 carries; re-evaluated with those grown σ, w1 would fall and the mixture with
+  // the wide H0 would throw the held fit away within a second (0.2305 ± 0.0070 -> 0.249 ±
+  // 0.049 after a 0.67 s pause on wet rail).
   double w1 = 0.0;
   if (has_data && m0 > 0.0) {
-    const double su = std::sqrt(bound_std * bound_std + fit_var) / m0;
-    w1 = NormalCdf((est_.mu_bound / m0 - config_.fit_use_knee) / su);
+    if (fit_evidence_ || !std::isfinite(fit_weight_)) {
+      const double su = std::sqrt(bound_std * bound_std + fit_var) / m0;
+      fit_weight_ = NormalCdf((est_.mu_bound / m0 - config_.fit_use_knee) / su);
+      fit_evidence_ = false;
+    }
+    w1 = fit_weight_;
   }
   est_.fit_weight = w1;
   est_.mu_max = w1 * post1.mean() + (1.0 - w1) * post0.mean();
@@ -815,6 +831,19 @@ std::string ResumeState::Validate() const {
   if (!(std::isfinite(creep_reach) && creep_reach >= 0.0)) {
     return bad("creep_reach", creep_reach, "(must be finite and >= 0)");
   }
+  const std::pair<const char*, double> optional[] = {{"mu_peak", mu_peak},
+                                                     {"mu_peak_age_s", mu_peak_age_s},
+                                                     {"bound_noise_std", bound_noise_std},
+                                                     {"mismatch_std", mismatch_std},
+                                                     {"residual_rms", residual_rms}};
+  if (!(std::isnan(fit_weight) || (fit_weight >= 0.0 && fit_weight <= 1.0))) {
+    return bad("fit_weight", fit_weight, "(must be in [0, 1] or NaN)");
+  }
+  for (const auto& [field, v] : optional) {
+    if (!(std::isnan(v) || (std::isfinite(v) && v >= 0.0))) {
+      return bad(field, v, "(must be >= 0 or NaN)");
+    }
+  }
   return {};
 }
 
@@ -846,11 +875,28 @@ ResumeResult WheelRailEstimator::Resume(const ResumeState& state, double elapsed
   fit_mu_max_ = opt.mu_max;
   fit_creep_opt_ = opt.creep_opt;
   excite_ = state.excitation;
-  peak_mu_ = state.excitation * fit_mu_max_;
+  // The held bound as it was (where the state has it; a latched estimate has only the
+  // excitation relative to μ_max), older by the time elapsed: it ages like the fit
+  // (BoundAgeStd). Rebuilt from the excitation instead, the bound would move (the excitation
+  // is the highest datum relative to the μ_max of its time, decaying; the bound an order
+  // statistic of the axles' peaks, ageing), and with it the fit's weight w1 and the published
+  // posterior, though no datum has come in.
+  const bool has_peak = std::isfinite(state.mu_peak) && std::isfinite(state.mu_peak_age_s);
+  peak_mu_ = has_peak ? state.mu_peak : state.excitation * fit_mu_max_;
+  peak_mu_age_s_ = (has_peak ? state.mu_peak_age_s : 0.0) + elapsed_s;
   axle_peak_.fill(peak_mu_);
-  // The bound is as old as the state: it ages like the fit (BoundAgeStd).
-  peak_mu_age_s_ = elapsed_s;
-  axle_peak_age_s_.fill(elapsed_s);
+  axle_peak_age_s_.fill(peak_mu_age_s_);
+  // The noise of the data and the model mismatch the innovations showed: they widen the bound
+  // and the fit's σ; restarted at 0 the first estimate would be narrower and its weights
+  // different from the last one before.
+  bound_noise_var_ =
+      std::isfinite(state.bound_noise_std) ? std::pow(state.bound_noise_std, 2) : 0.0;
+  mismatch_var_ = std::isfinite(state.mismatch_std) ? std::pow(state.mismatch_std, 2) : 0.0;
+  residual_ms_ = std::isfinite(state.residual_rms) ? std::pow(state.residual_rms, 2) : 0.0;
+  residual_var_ = mismatch_var_;
+  // The fit's weight as it was (RefreshOutputs: held until data come in), else evaluated anew.
+  fit_weight_ = std::isfinite(state.fit_weight) ? state.fit_weight : kNoValue;
+  fit_evidence_ = !std::isfinite(fit_weight_);
   // The creep reach is relative to the optimal creepage the estimate reported, where given
   // (it depends on the speed, which a latched estimate does not carry).
   const double s_ref =
@@ -885,6 +931,12 @@ ResumeState WheelRailEstimator::Snapshot() const {
   s.excitation_spread =
       fit_mu_max_ > 0.0 ? std::sqrt(std::max(spread_var_, 0.0)) / fit_mu_max_ : 0.0;
   s.creep_reach = fit_creep_opt_ > 0.0 ? peak_creep_ / fit_creep_opt_ : 0.0;
+  s.mu_peak = peak_mu_;
+  s.mu_peak_age_s = peak_mu_age_s_;
+  s.bound_noise_std = std::sqrt(std::max(bound_noise_var_, 0.0));
+  s.mismatch_std = std::sqrt(std::max(mismatch_var_, 0.0));
+  s.residual_rms = std::sqrt(std::max(residual_ms_, 0.0));
+  s.fit_weight = fit_weight_;
   return s;
 }
 
