@@ -171,6 +171,22 @@ std::size_t Rows(const std::string& path) {
   return static_cast<std::size_t>(std::count(t.begin(), t.end(), '\n'));
 }
 
+// Every 20th vehicle estimate from `from` on (time, μ_max ± σ, health), for a failure message.
+template <class E>
+std::string EstimateTrace(const std::vector<E>& estimates, std::size_t from) {
+  std::string out;
+  char line[192];
+  for (std::size_t k = from; k < estimates.size(); k += 20) {
+    const auto& m = estimates[k].m;
+    std::snprintf(line, sizeof line,
+                  "t=%.2f mu_used %.4f mu_max %.4f +- %.4f health %d samples %u residual %.4f\n",
+                  m.time_s(), m.mu_used(), m.mu_max(), m.mu_max_std(), static_cast<int>(m.health()),
+                  static_cast<unsigned>(m.samples_used()), m.residual_rms());
+    out += line;
+  }
+  return out;
+}
+
 TEST(TwinFaults, KillNineOfEachServiceOfTheRunningTwin) {
   const auto since = fs::file_time_type::clock::now();
   dds_test::TempDir dir;
@@ -363,7 +379,7 @@ TEST(TwinFaults, KillNineOfEachServiceOfTheRunningTwin) {
         },
         60.0))
         << "estimates " << obs.estimates.size() - from << "\n"
-        << log();
+        << EstimateTrace(obs.estimates, from) << log();
     std::printf(
         "estimator: 10 estimates in a row with health OK and t >= 6 s %.2f s after the "
         "vehicle recovered\n",
@@ -448,7 +464,7 @@ TEST(TwinFaults, KillNineOfEachServiceOfTheRunningTwin) {
                  obs.estimates.back().m.health() == msg::ESTIMATOR_OK;
         },
         20.0))
-        << log();
+        << EstimateTrace(obs.estimates, 0) << log();
     std::printf("estimator: OK again %.2f s after the kill, mu_max %.4f +- %.4f\n",
                 Since(t_kill, Clock::now()), obs.estimates.back().m.mu_max(),
                 obs.estimates.back().m.mu_max_std());
