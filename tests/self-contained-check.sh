@@ -4,7 +4,8 @@
 set -euo pipefail
 cd "$1"
 git rev-parse --is-inside-work-tree >/dev/null 2>&1 || { echo "not a git checkout: skipped"; exit 77; }
-# A relative path that climbs out of the repository root into a sibling folder (../shared, ../data).
+# A relative path that climbs out of the repository root into a sibling folder (the reference
+# material beside a developer's checkout: shared, data or seed one level up).
 hits=$(git grep -nIE '(^|[^.[:alnum:]_])\.\./(shared|data|seed)(/|\b)' -- . ':!tests/self-contained-check.sh' || true)
 if [[ -n $hits ]]; then
   echo "paths outside the repository:"
