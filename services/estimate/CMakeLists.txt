@@ -17,7 +17,7 @@ railtwin_test(railtwin_estimate_test
   LIBS railtwin::estimate railtwin::io)
 if(TARGET railtwin_estimate_test)
   target_include_directories(railtwin_estimate_test PRIVATE
-    ${CMAKE_CURRENT_SOURCE_DIR}/../../twin/estimator/test)
+    ${CMAKE_CURRENT_SOURCE_DIR}/../../twin/estimator/test ${PROJECT_SOURCE_DIR}/tests/support)
 endif()
 if(TARGET railtwin_estimate_test)
   target_compile_definitions(railtwin_estimate_test PRIVATE

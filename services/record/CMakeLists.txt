@@ -86,6 +86,8 @@ railtwin_test(railtwin_record_estimate_position_test
   LIBS railtwin::runtime railtwin::io railtwin::mcap_msg
   LABELS dds)
 if(TARGET railtwin_record_estimate_position_test)
+  target_include_directories(railtwin_record_estimate_position_test PRIVATE
+    ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(railtwin_record_estimate_position_test PRIVATE
     RAILTWIN_REPLAY_EXE="$<TARGET_FILE:railtwin-replay>"
     RAILTWIN_RECORD_EXE="$<TARGET_FILE:railtwin-record>"

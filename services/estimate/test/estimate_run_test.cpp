@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "csv_by_name.h"
 #include "plant.h"
 #include "railtwin/io/run_csv.h"
 #include "railtwin/io/safe_output.h"
@@ -140,30 +141,6 @@ TEST(EstimateRun, RunCsvToEstimateCsvAndPlot) {
   fs::remove_all(dir);
 }
 
-// The cells of an estimate CSV by column name.
-std::vector<std::map<std::string, std::string>> ReadEstimateCsv(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::vector<std::string> names;
-  std::vector<std::map<std::string, std::string>> rows;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) cells.push_back(c);
-    if (!line.empty() && line.back() == ',') cells.emplace_back();
-    if (names.empty()) {
-      names = cells;
-      continue;
-    }
-    EXPECT_EQ(cells.size(), names.size()) << line;
-    std::map<std::string, std::string> row;
-    for (std::size_t i = 0; i < names.size() && i < cells.size(); ++i) row[names[i]] = cells[i];
-    rows.push_back(std::move(row));
-  }
-  return rows;
-}
-
 // A run with a position column: every estimate row holds the run's position of its time, on the
 // metadata's line and direction, measured (σ 0), and the speed at which μ_max holds is the
 // vehicle's (60 km/h).
@@ -181,7 +158,7 @@ TEST(EstimateRun, PositionColumnAndMetadataGoIntoEveryRow) {
   opt.start_position_m = 0.0;
   std::ostringstream log;
   const EstimateSummary sum = RunEstimate(opt, log);
-  const auto rows = ReadEstimateCsv(opt.out_path);
+  const auto rows = railtwin::test::ReadCsvByName(opt.out_path);
   ASSERT_EQ(rows.size(), sum.rows_written);
   ASSERT_GT(rows.size(), 250u);
   for (const auto& r : rows) {
@@ -216,7 +193,7 @@ TEST(EstimateRun, WithoutPositionColumnDeadReckonedOrNone) {
   opt.output_period_s = 0.5;
   std::ostringstream log;
   RunEstimate(opt, log);
-  const auto none = ReadEstimateCsv(opt.out_path);
+  const auto none = railtwin::test::ReadCsvByName(opt.out_path);
   ASSERT_FALSE(none.empty());
   for (const auto& r : none) {
     EXPECT_EQ(r.at("line_id"), "0");
@@ -228,7 +205,7 @@ TEST(EstimateRun, WithoutPositionColumnDeadReckonedOrNone) {
   opt.start_position_m = 1000.0;
   opt.start_direction = "increasing";
   RunEstimate(opt, log);
-  const auto reck = ReadEstimateCsv(opt.out_path);
+  const auto reck = railtwin::test::ReadCsvByName(opt.out_path);
   ASSERT_FALSE(reck.empty());
   EXPECT_EQ(std::stod(reck.front().at("position_m")), 1000.0);
   EXPECT_EQ(std::stod(reck.front().at("position_std_m")), 0.0);

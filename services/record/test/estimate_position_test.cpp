@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "csv_by_name.h"
 #include "process_fixture.h"
 #include "railtwin/runtime/participant.h"
 #include "railtwin/runtime/pubsub.h"
@@ -49,29 +50,6 @@ msg::AdhesionEstimate Estimate(std::uint64_t seq, std::uint32_t line_id, double 
   return e;
 }
 
-std::vector<std::map<std::string, std::string>> ReadCsv(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::vector<std::string> names;
-  std::vector<std::map<std::string, std::string>> rows;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) cells.push_back(c);
-    if (!line.empty() && line.back() == ',') cells.emplace_back();
-    if (names.empty()) {
-      names = cells;
-      continue;
-    }
-    EXPECT_EQ(cells.size(), names.size()) << line;
-    std::map<std::string, std::string> row;
-    for (std::size_t i = 0; i < names.size() && i < cells.size(); ++i) row[names[i]] = cells[i];
-    rows.push_back(std::move(row));
-  }
-  return rows;
-}
-
 class RecordEstimatePosition : public railtwin::record_test::ProcessFixture {
  protected:
   RecordEstimatePosition() : ProcessFixture("railtwin-record-position") {}
@@ -98,7 +76,7 @@ TEST_F(RecordEstimatePosition, PositionFieldsOfTheTopicInTheCsv) {
   }
   ASSERT_EQ(record.Wait(60s), 0) << Err("record");
 
-  const auto rows = ReadCsv(Path("est.csv"));
+  const auto rows = railtwin::test::ReadCsvByName(Path("est.csv"));
   ASSERT_EQ(rows.size(), sent.size()) << Err("record");
   const std::map<msg::TravelDirection, std::string> direction{
       {msg::TRAVEL_UNKNOWN, "unknown"},
